@@ -1,0 +1,5 @@
+"""`python -m hapticchat` runs the command line."""
+
+from hapticchat.cli import main
+
+raise SystemExit(main())

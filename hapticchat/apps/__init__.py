@@ -1,0 +1,1 @@
+"""Composition: each module here wires the parts together for one CLI command."""
