@@ -82,9 +82,22 @@ def _run_config_check(args: argparse.Namespace, config: Config) -> int:
     return 0
 
 
+# --- bench: every benchmark adds its `_add_bench_X` to _BENCH --------------------------------
+
+_BENCH: tuple[Callable[[Subparsers], None], ...] = ()
+
+
+def _add_bench(subparsers: Subparsers) -> None:
+    if not _BENCH:
+        return
+    group = _group(subparsers, "bench", "measure accuracy and speed")
+    for add in _BENCH:
+        add(group)
+
+
 # --- front -------------------------------------------------------------------------------------
 
-_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config,)
+_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config, _add_bench)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,1 @@
+"""Synthetic touch camera: the scene renderer and the touchset reader/writer."""
