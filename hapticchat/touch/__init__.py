@@ -1,0 +1,1 @@
+"""Touch tracking: border, finger segmentation, geometry, calibration, tracker, events."""
