@@ -1,0 +1,101 @@
+"""The jacket wire protocol (PROTOCOL.md): pure codec, reference device model, test vectors.
+
+Stdlib only and free of I/O: bytes and milliseconds in, frozen dataclasses and bytes out. The
+host driver (`hapticchat.jacket`) and the Python jacket emulator build on `encode_frame`,
+`FrameDecoder` and `Device`; the AVR firmware is tested against `firmware_protocol/vectors/`.
+"""
+
+from __future__ import annotations
+
+from .cobs import cobs_decode, cobs_encode
+from .codec import (
+    MAX_ENCODED,
+    MAX_FRAME,
+    MAX_WIRE,
+    MIN_FRAME,
+    DecodedFrame,
+    FrameDecoder,
+    FrameError,
+    decode_frame,
+    encode_frame,
+    encode_raw,
+)
+from .crc import CRC_CHECK, CRC_INIT, CRC_SEED, crc16_mcrf4xx, frame_crc
+from .device import ChangeCause, Device, DeviceConfig, MotorChange, MotorState
+from .errors import DropReason, FramingError, MessageError, NakCode, ProtocolError
+from .messages import (
+    ALL_MOTORS,
+    MAX_MOTORS,
+    MAX_PAIRS,
+    MAX_TOKEN_BYTES,
+    MESSAGE_CLASSES,
+    PROTOCOL_VERSION,
+    Ack,
+    AckStatus,
+    Direction,
+    Hello,
+    HelloRequest,
+    Message,
+    MessageType,
+    MotorIntensity,
+    Nak,
+    Ping,
+    Play,
+    Pong,
+    ResetCause,
+    Status,
+    StatusRequest,
+    Stop,
+)
+
+__all__ = [
+    "ALL_MOTORS",
+    "CRC_CHECK",
+    "CRC_INIT",
+    "CRC_SEED",
+    "MAX_ENCODED",
+    "MAX_FRAME",
+    "MAX_MOTORS",
+    "MAX_PAIRS",
+    "MAX_TOKEN_BYTES",
+    "MAX_WIRE",
+    "MESSAGE_CLASSES",
+    "MIN_FRAME",
+    "PROTOCOL_VERSION",
+    "Ack",
+    "AckStatus",
+    "ChangeCause",
+    "DecodedFrame",
+    "Device",
+    "DeviceConfig",
+    "Direction",
+    "DropReason",
+    "FrameDecoder",
+    "FrameError",
+    "FramingError",
+    "Hello",
+    "HelloRequest",
+    "Message",
+    "MessageError",
+    "MessageType",
+    "MotorChange",
+    "MotorIntensity",
+    "MotorState",
+    "Nak",
+    "NakCode",
+    "Ping",
+    "Play",
+    "Pong",
+    "ProtocolError",
+    "ResetCause",
+    "Status",
+    "StatusRequest",
+    "Stop",
+    "cobs_decode",
+    "cobs_encode",
+    "crc16_mcrf4xx",
+    "decode_frame",
+    "encode_frame",
+    "encode_raw",
+    "frame_crc",
+]
