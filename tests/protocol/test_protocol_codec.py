@@ -78,6 +78,8 @@ def test_frame_layout_and_seeded_crc() -> None:
     crc = frame[2] | frame[3] << 8
     assert crc == crc16_mcrf4xx(b"\x12\x00\xa7")  # the seed byte follows the frame, unsent
     assert crc != crc16_mcrf4xx(b"\x12\x00")
+    # The worked example in PROTOCOL.md.
+    assert (crc, wire.hex()) == (0xD8AB, "021203abd800")
 
 
 def test_play_payload_is_little_endian_pairs() -> None:
