@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import re
 from pathlib import Path
 from typing import Any
 
@@ -85,13 +84,24 @@ def build_all() -> dict[str, Any]:
 
 
 def dump(content: Any) -> str:
-    """JSON with one object per line group and short scalar lists kept on one line."""
-    text = json.dumps(content, indent=1)
-    one_line = _SCALAR_LIST.sub(lambda m: re.sub(r"\s+", "", m.group(0)).replace(",", ", "), text)
-    return one_line + "\n"
+    """JSON, one line per flat object or list (a frame's fields, a motor list), indented."""
+    return _dump(content, "") + "\n"
 
 
-_SCALAR_LIST = re.compile(r"\[[^\[\]{}\"]*\]")
+def _dump(value: Any, indent: str) -> str:
+    if isinstance(value, dict):
+        items = list(value.items())
+    elif isinstance(value, list):
+        items = [(None, v) for v in value]
+    else:
+        return json.dumps(value)
+    if not any(isinstance(v, dict | list) for _, v in items):
+        return json.dumps(value, separators=(", ", ": "))
+    inner = indent + " "
+    lines = [inner + ("" if k is None else f"{json.dumps(k)}: ") + _dump(v, inner)
+             for k, v in items]
+    opening, closing = ("{", "}") if isinstance(value, dict) else ("[", "]")
+    return opening + "\n" + ",\n".join(lines) + "\n" + indent + closing
 
 
 def write_all(directory: Path = VECTOR_DIR) -> list[Path]:

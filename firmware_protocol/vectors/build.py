@@ -89,12 +89,12 @@ def build_frames() -> dict[str, Any]:
             "wire": wire.hex(),
         })
     return {
-        "about": "Golden frames: 'frame' is ver_type|seq|payload|crc (crc little-endian), "
-                 "'wire' is COBS(frame) + 00. Decoding 'wire' in 'direction' gives exactly "
+        "about": "Golden frames: 'frame' is ver_type|seq|payload|crc with the crc sent "
+                 "little-endian; 'crc' is its value as a 16-bit hex number; 'wire' is "
+                 "COBS(frame) + 00. Decoding 'wire' in 'direction' gives exactly "
                  "'seq', 'message' and 'fields'; encoding them gives exactly 'wire'.",
         "crc": {"algorithm": "CRC-16/MCRF4XX", "poly_reflected": "8408", "init": "ffff",
-                "seed_byte": f"{CRC_SEED:02x}", "check_123456789": f"{CRC_CHECK:04x}",
-                "check_123456789_computed": f"{crc16_mcrf4xx(b'123456789'):04x}"},
+                "seed_byte": f"{CRC_SEED:02x}", "check_123456789": f"{CRC_CHECK:04x}"},
         "frames": frames,
     }
 

@@ -50,13 +50,17 @@ class _Session:
         self.record: dict[str, Any] = {
             "name": name, "why": why,
             "boot": {"t_ms": boot_ms, "reset_cause": int(reset_cause), "tx": tx.hex(),
-                     "responses": self._responses(tx)},
+                     "responses": self._responses(tx), "changes": self._changes()},
             "steps": [],
         }
 
     @staticmethod
     def _responses(tx: bytes) -> list[dict[str, Any]]:
         return [describe_result(item) for item in FrameDecoder(Direction.TO_HOST).feed(tx)]
+
+    def _changes(self) -> list[dict[str, Any]]:
+        return [{"t_ms": c.t_ms, "motor": c.motor, "intensity": c.intensity,
+                 "cause": c.cause.value} for c in self.device.take_changes()]
 
     def rx(self, t_ms: int, data: bytes, note: str = "") -> _Session:
         tx = self.device.feed(data, t_ms)
@@ -75,6 +79,7 @@ class _Session:
             "responses": self._responses(tx),
             "intensity": [m.intensity for m in motors],
             "lease_end_ms": [m.lease_end_ms for m in motors],
+            "changes": self._changes(),
         })
 
 
@@ -217,7 +222,9 @@ def build_device() -> dict[str, Any]:
         "about": "Boot a device built with 'config' at boot.t_ms (its reset cause given); it "
                  "must send boot.tx. Then for each step: at t_ms, after receiving rx (hex, may be "
                  "empty = time passes only), it must have sent exactly tx and its motors must be "
-                 "at 'intensity' (0 = off) with leases ending at 'lease_end_ms' (null = off).",
+                 "at 'intensity' (0 = off) with leases ending at 'lease_end_ms' (null = off); "
+                 "'changes' lists each motor intensity change since the previous step at the "
+                 "exact ms it happened (a lease ending between two steps is listed at its end).",
         "config": {"motor_count": cfg.motor_count, "max_lease_ms": cfg.max_lease_ms,
                    "link_watchdog_ms": cfg.link_watchdog_ms, "max_active": cfg.max_active,
                    "max_on_ms": cfg.max_on_ms, "fw_major": cfg.fw_major,

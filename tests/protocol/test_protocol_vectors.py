@@ -114,6 +114,7 @@ def test_device_session_replays(session: dict[str, Any]) -> None:
     device = Device(DeviceConfig(**DEVICE["config"]))
     boot = session["boot"]
     assert device.boot(boot["t_ms"], ResetCause(boot["reset_cause"])).hex() == boot["tx"]
+    assert device.take_changes() == [] and boot["changes"] == []
     for step in session["steps"]:
         if step["rx"]:
             tx = device.feed(bytes.fromhex(step["rx"]), step["t_ms"])
@@ -124,3 +125,6 @@ def test_device_session_replays(session: dict[str, Any]) -> None:
         assert tx.hex() == step["tx"], where
         assert [m.intensity for m in device.motors] == step["intensity"], where
         assert [m.lease_end_ms for m in device.motors] == step["lease_end_ms"], where
+        changes = [{"t_ms": c.t_ms, "motor": c.motor, "intensity": c.intensity,
+                    "cause": c.cause.value} for c in device.take_changes()]
+        assert changes == step["changes"], where
