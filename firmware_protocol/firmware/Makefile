@@ -2,7 +2,8 @@
 #
 #   make                      build $(BUILD)/jacket.elf and $(BUILD)/jacket.hex, print avr-size
 #   make flash PORT=/dev/ttyACM0   flash through the Arduino bootloader with avrdude
-#   make host                 build $(BUILD)/host/libjacketproto.so (protocol.c for the host)
+#   make host                 build $(BUILD)/host/libjacket_host.so: protocol.c + device.c on the
+#                             host, for the tests against firmware_protocol/vectors/
 #   make VARIANT=hang         test build: a frame of type 0xF hangs the main loop (watchdog test)
 #   make CONFIG="-DJK_MAX_ACTIVE=6"   override any value of config.h
 #   make clean
@@ -56,11 +57,11 @@ size: $(BUILD)/jacket.elf
 flash: $(BUILD)/jacket.hex
 	avrdude -p $(MCU) -c $(PROGRAMMER) -P $(PORT) -b $(BAUD) -D -U flash:w:$<:i
 
-host: $(BUILD)/host/libjacketproto.so
+host: $(BUILD)/host/libjacket_host.so
 
-$(BUILD)/host/libjacketproto.so: protocol.c protocol.h Makefile
+$(BUILD)/host/libjacket_host.so: protocol.c device.c host.c $(HDRS) Makefile
 	@mkdir -p $(dir $@)
-	$(HOSTCC) -std=c99 -O2 -Wall -Wextra -Werror -fPIC -shared protocol.c -o $@
+	$(HOSTCC) -std=c11 -O2 -Wall -Wextra -Werror -fPIC -shared $(CONFIG) protocol.c device.c host.c -o $@
 
 $(BUILD):
 	mkdir -p $@

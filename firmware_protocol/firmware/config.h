@@ -33,9 +33,10 @@
     JK_MOTOR(11, B, 5) /* Arduino D13 */
 #endif
 
-/* Number of entries in JK_MOTOR_MAP (must match it; checked at compile time in hw.c). */
+/* Motors driven: the first JK_MOTOR_COUNT entries of the map (1..12). 10 is the reference
+ * build of PROTOCOL.md, the one vectors/device.json is recorded with. */
 #ifndef JK_MOTOR_COUNT
-#define JK_MOTOR_COUNT 12
+#define JK_MOTOR_COUNT 10
 #endif
 
 /* Longest lease one PLAY may ask for; longer ones are clamped (ACK status 2). */
@@ -53,7 +54,7 @@
 #define JK_MAX_ACTIVE 4u
 #endif
 
-/* A motor may not run continuously (lease renewed back to back) longer than this (NAK on_time_limit). */
+/* max_on_ms: a motor may not run continuously (renewed back to back) longer (NAK on_time_limit). */
 #ifndef JK_ON_TIME_CAP_MS
 #define JK_ON_TIME_CAP_MS 10000u
 #endif

@@ -8,13 +8,14 @@
  * The main loop builds a new schedule in the spare buffer and the COMPA interrupt swaps it in, so
  * an intensity change lands at the next period start (<= 2.04 ms).
  *
- * Leases: Timer0 ticks every 1 ms; each running motor's lease counts down there and the motor's
- * pin is forced low in that same interrupt when it reaches zero (not at the next PWM period).
- * The link watchdog is counted in the same tick. The `live` masks gate the period-start switch-on,
- * so a motor stopped by an interrupt stays off even if a schedule built before its stop is still
- * waiting to be swapped in.
+ * Time: Timer0 ticks every 1 ms and runs device_tick() (leases, link watchdog); a motor that
+ * stops there has its pin forced low in that same interrupt, not at the next PWM period. The
+ * `live` masks gate the period-start switch-on, so a stopped motor stays off even if a schedule
+ * built before its stop is still waiting to be swapped in.
  */
 #include "hw.h"
+
+#include "device.h"
 
 #include <avr/interrupt.h>
 #include <avr/io.h>
@@ -28,31 +29,27 @@ enum { PIDX_B = 0, PIDX_C = 1, PIDX_D = 2, NPORTS = 3 };
 #define X_COUNT(i, port, bit) +1
 #define X_PORT(i, port, bit) [i] = PIDX_##port,
 #define X_BIT(i, port, bit) [i] = (uint8_t)(1u << (bit)),
-#define X_MASK_B(i, port, bit) | (PIDX_##port == PIDX_B ? (1u << (bit)) : 0u)
-#define X_MASK_C(i, port, bit) | (PIDX_##port == PIDX_C ? (1u << (bit)) : 0u)
-#define X_MASK_D(i, port, bit) | (PIDX_##port == PIDX_D ? (1u << (bit)) : 0u)
+/* only the first JK_MOTOR_COUNT entries of the map are driven */
+#define X_MASK_B(i, port, bit) | ((i) < JK_MOTOR_COUNT && PIDX_##port == PIDX_B ? (1u << (bit)) : 0u)
+#define X_MASK_C(i, port, bit) | ((i) < JK_MOTOR_COUNT && PIDX_##port == PIDX_C ? (1u << (bit)) : 0u)
+#define X_MASK_D(i, port, bit) | ((i) < JK_MOTOR_COUNT && PIDX_##port == PIDX_D ? (1u << (bit)) : 0u)
 
-_Static_assert((0 JK_MOTOR_MAP(X_COUNT)) == JK_MOTOR_COUNT, "JK_MOTOR_COUNT must match JK_MOTOR_MAP");
-_Static_assert(JK_MOTOR_COUNT >= 1 && JK_MOTOR_COUNT <= 12, "1..12 motors");
+_Static_assert(JK_MOTOR_COUNT >= 1 && JK_MOTOR_COUNT <= (0 JK_MOTOR_MAP(X_COUNT)),
+               "JK_MOTOR_COUNT must be 1..the entries of JK_MOTOR_MAP");
 _Static_assert(((0 JK_MOTOR_MAP(X_MASK_D)) & 0x03u) == 0, "PD0/PD1 are the UART");
 _Static_assert(((0 JK_MOTOR_MAP(X_MASK_C)) & 0xC0u) == 0, "PC6 is RESET, PC7 does not exist");
 _Static_assert(((0 JK_MOTOR_MAP(X_MASK_B)) & 0xC0u) == 0, "PB6/PB7 are the crystal");
 
-static const uint8_t motor_port[JK_MOTOR_COUNT] = {JK_MOTOR_MAP(X_PORT)};
-static const uint8_t motor_bit[JK_MOTOR_COUNT] = {JK_MOTOR_MAP(X_BIT)};
+static const uint8_t motor_port[] = {JK_MOTOR_MAP(X_PORT)};
+static const uint8_t motor_bit[] = {JK_MOTOR_MAP(X_BIT)};
 #define MASK_B ((uint8_t)(0 JK_MOTOR_MAP(X_MASK_B)))
 #define MASK_C ((uint8_t)(0 JK_MOTOR_MAP(X_MASK_C)))
 #define MASK_D ((uint8_t)(0 JK_MOTOR_MAP(X_MASK_D)))
 
-/* ---- motor state (shared with the interrupts) ------------------------------------------ */
+/* ---- output state (shared with the interrupts) ------------------------------------------ */
 
-static volatile uint8_t intensity[JK_MOTOR_COUNT]; /* 0 = off */
-static volatile uint16_t lease_left[JK_MOTOR_COUNT]; /* ticks until off; 0 = off */
-static volatile uint16_t on_ms[JK_MOTOR_COUNT];      /* continuous running time */
-static volatile uint8_t live[NPORTS];                /* pins allowed on at the period start */
+static volatile uint8_t live[NPORTS]; /* pins allowed on at the period start */
 static volatile uint8_t pwm_dirty;
-static volatile uint8_t link_fed;
-static volatile uint16_t link_idle_ms;
 static volatile uint32_t uptime_ms;
 
 /* ---- PWM schedule ------------------------------------------------------------------------ */
@@ -72,25 +69,26 @@ static volatile uint8_t sched_cur;
 static volatile uint8_t sched_pending;
 static uint8_t edge_idx; /* interrupt-only */
 
-static inline void pin_low(uint8_t m)
+/* device.c's hook: motor m changed intensity. Interrupt or main context. */
+void plat_motor_set(uint8_t m, uint8_t value)
 {
     uint8_t bit = motor_bit[m];
-    switch (motor_port[m]) {
-    case PIDX_B: PORTB &= (uint8_t)~bit; break;
-    case PIDX_C: PORTC &= (uint8_t)~bit; break;
-    default: PORTD &= (uint8_t)~bit; break;
+    uint8_t port = motor_port[m];
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
+    {
+        if (value == 0) {
+            /* off now, not at the next PWM period */
+            switch (port) {
+            case PIDX_B: PORTB &= (uint8_t)~bit; break;
+            case PIDX_C: PORTC &= (uint8_t)~bit; break;
+            default: PORTD &= (uint8_t)~bit; break;
+            }
+            live[port] &= (uint8_t)~bit;
+        } else {
+            live[port] |= bit;
+        }
+        pwm_dirty = 1;
     }
-    live[motor_port[m]] &= (uint8_t)~bit;
-}
-
-/* Call with interrupts off. */
-static void motor_kill(uint8_t m)
-{
-    intensity[m] = 0;
-    lease_left[m] = 0;
-    on_ms[m] = 0;
-    pin_low(m);
-    pwm_dirty = 1;
 }
 
 /* Switch off every edge that is due; arm COMPB for the next one. Interrupt context. */
@@ -139,7 +137,7 @@ void hw_pwm_update(void)
     {
         pwm_dirty = 0;
         for (uint8_t m = 0; m < JK_MOTOR_COUNT; m++) {
-            duty[m] = intensity[m];
+            duty[m] = device_intensity(m);
         }
     }
     pwm_sched_t *s = &sched[sched_cur ^ 1u];
@@ -180,7 +178,7 @@ void hw_pwm_update(void)
     sched_pending = 1; /* atomic byte store; COMPA swaps at the next period start */
 }
 
-/* ---- motors ------------------------------------------------------------------------------ */
+/* ---- outputs and the 1 ms tick -------------------------------------------------------------- */
 
 void hw_outputs_off(void)
 {
@@ -192,94 +190,51 @@ void hw_outputs_off(void)
     DDRD |= MASK_D;
 }
 
-void hw_motor_set(uint8_t m, uint8_t value, uint16_t lease_ms)
-{
-    ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
-    {
-        if (value == 0) {
-            motor_kill(m);
-        } else {
-            if (lease_left[m] == 0) {
-                on_ms[m] = 0; /* starting: a new continuous run */
-            }
-            intensity[m] = value;
-            /* +1: the first tick comes within 1 ms, so the lease lasts lease_ms..lease_ms+1 */
-            lease_left[m] = (uint16_t)(lease_ms + 1u);
-            live[motor_port[m]] |= motor_bit[m];
-            pwm_dirty = 1;
-        }
-    }
-}
-
-void hw_motor_stop_all(void)
-{
-    ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
-    {
-        for (uint8_t m = 0; m < JK_MOTOR_COUNT; m++) {
-            motor_kill(m);
-        }
-    }
-}
-
-uint16_t hw_active_mask(void)
-{
-    uint16_t mask = 0;
-    ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
-    {
-        for (uint8_t m = 0; m < JK_MOTOR_COUNT; m++) {
-            if (lease_left[m] != 0) {
-                mask |= (uint16_t)(1u << m);
-            }
-        }
-    }
-    return mask;
-}
-
-uint16_t hw_on_ms(uint8_t m)
-{
-    uint16_t v;
-    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { v = on_ms[m]; }
-    return v;
-}
-
-/* ---- 1 ms tick: leases, on-time, link watchdog -------------------------------------------- */
+static volatile uint8_t tick_locked;
+static volatile uint8_t ticks_owed; /* ticks that fell due while locked */
 
 ISR(TIMER0_COMPA_vect)
 {
-    uptime_ms++;
-    if (link_fed) {
-        link_fed = 0;
-        link_idle_ms = 0;
-    } else if (link_idle_ms < 0xFFFFu) {
-        link_idle_ms++;
+    uint32_t now = uptime_ms + 1u;
+    uptime_ms = now;
+    if (tick_locked) {
+        ticks_owed++;
+        return;
     }
-    uint8_t starved = link_idle_ms >= JK_LINK_WATCHDOG_MS;
-    for (uint8_t m = 0; m < JK_MOTOR_COUNT; m++) {
-        uint16_t left = lease_left[m];
-        if (left == 0) {
-            continue;
-        }
-        if (starved || --left == 0) {
-            motor_kill(m);
-        } else {
-            lease_left[m] = left;
-            if (on_ms[m] < 0xFFFFu) {
-                on_ms[m]++;
-            }
-        }
-    }
+    device_tick(now); /* leases ending now, the link watchdog */
 }
 
-void hw_link_feed(void)
+/* The lock never masks the timer interrupt (a masked interrupt whose flag rises is lost in
+ * simavr, and a second tick would be lost on silicon): a locked tick is counted and run at the
+ * unlock, in order, each with its own time. PWM and UART are never held off. */
+void plat_tick_lock(void)
 {
-    link_fed = 1; /* single byte store: atomic */
+    tick_locked = 1;
 }
 
-uint32_t hw_uptime_ms(void)
+void plat_tick_unlock(void)
+{
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE)
+    {
+        while (ticks_owed != 0) {
+            ticks_owed--;
+            device_tick(uptime_ms - ticks_owed);
+        }
+        tick_locked = 0;
+    }
+}
+
+/* The last millisecond device_tick has run for (ticks owed under the lock are not yet). */
+uint32_t plat_now_ms(void)
 {
     uint32_t v;
-    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { v = uptime_ms; }
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { v = uptime_ms - ticks_owed; }
     return v;
+}
+
+void plat_tx(const uint8_t *buf, uint8_t len)
+{
+    hw_tx(buf, len);
 }
 
 /* ---- UART: 115200 8N1, receive and transmit rings ------------------------------------------ */

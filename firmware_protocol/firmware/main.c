@@ -13,12 +13,15 @@
 #include "device.h"
 #include "hw.h"
 
-/* Survives the C runtime's start-up (.noinit is not cleared). */
+/* Survive the C runtime's start-up (.noinit is not cleared). */
 static uint8_t mcusr_at_boot __attribute__((section(".noinit")));
+static uint8_t r2_at_boot __attribute__((section(".noinit")));
 
 void early_boot(void) __attribute__((naked, used, section(".init3")));
 void early_boot(void)
 {
+    /* optiboot (v4.4+ on the Uno) clears MCUSR and hands its copy over in r2 */
+    __asm__ __volatile__("sts %0, r2" : "=m"(r2_at_boot));
     mcusr_at_boot = MCUSR;
     MCUSR = 0;
     wdt_disable();
@@ -27,8 +30,11 @@ void early_boot(void)
 int main(void)
 {
     hw_outputs_off();
+    uint8_t cause = mcusr_at_boot ? mcusr_at_boot : r2_at_boot;
     hw_init();
-    device_boot(mcusr_at_boot & 0x0Fu);
+    plat_tick_lock();
+    device_boot(plat_now_ms(), (uint8_t)(cause & 0x0Fu));
+    plat_tick_unlock();
     wdt_enable(WDTO_250MS);
     for (;;) {
         wdt_reset();

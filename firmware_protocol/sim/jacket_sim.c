@@ -15,6 +15,7 @@
  *   {"event":"start","pty":"/dev/pts/7","mcu":"atmega328p","f_cpu":16000000,"motors":[...]}
  *   {"t_us":1234,"motor":0,"pin":"PD2","level":1}
  *   {"t_us":1300,"event":"rx_end"}   {"t_us":1400,"event":"tx_end"}
+ *   {"t_us":100000,"event":"time"}   every --heartbeat-ms of simulated time (default 20)
  *   {"t_us":..,"event":"behind","lag_us":25000}
  *   {"t_us":..,"event":"exit","reason":"signal","max_lag_us":1200}
  * Library chatter goes to stderr. The pty path is the one printed (no /tmp/simavr-uart0 link,
@@ -200,19 +201,20 @@ static unsigned long long wall_us(void)
 static void usage(void)
 {
     fprintf(stderr, "usage: jacket_sim [--events FILE] [--max-lag-ms N] [--mcusr HEX] "
-                    "[--duration-ms N] firmware.elf\n");
+                    "[--duration-ms N] [--heartbeat-ms N] firmware.elf\n");
     exit(2);
 }
 
 int main(int argc, char **argv)
 {
     const char *elf = NULL, *events_path = NULL;
-    unsigned long long max_lag_us = 20000, duration_us = 0;
+    unsigned long long max_lag_us = 20000, duration_us = 0, heartbeat_us = 20000;
     unsigned mcusr = 0x01; /* power-on reset, as a board that was just plugged in */
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--events") && i + 1 < argc) events_path = argv[++i];
         else if (!strcmp(argv[i], "--max-lag-ms") && i + 1 < argc) max_lag_us = strtoull(argv[++i], NULL, 10) * 1000ull;
         else if (!strcmp(argv[i], "--duration-ms") && i + 1 < argc) duration_us = strtoull(argv[++i], NULL, 10) * 1000ull;
+        else if (!strcmp(argv[i], "--heartbeat-ms") && i + 1 < argc) heartbeat_us = strtoull(argv[++i], NULL, 10) * 1000ull;
         else if (!strcmp(argv[i], "--mcusr") && i + 1 < argc) mcusr = (unsigned)strtoul(argv[++i], NULL, 16);
         else if (argv[i][0] == '-') usage();
         else elf = argv[i];
@@ -299,7 +301,7 @@ int main(int argc, char **argv)
     const avr_cycle_count_t batch = avr->frequency / 10000; /* 100 us of simulated time */
     const unsigned long long t0_wall = wall_us();
     const avr_cycle_count_t c0 = avr->cycle;
-    unsigned long long last_flush = 0, last_behind = 0, worst_lag = 0;
+    unsigned long long last_flush = 0, last_behind = 0, worst_lag = 0, next_beat = heartbeat_us;
     const char *reason = "signal";
     int state = cpu_Running;
     while (!stop_signal) {
@@ -316,6 +318,10 @@ int main(int argc, char **argv)
         pty_pump();
         unsigned long long sim = (avr->cycle - c0) * 1000000ull / avr->frequency;
         unsigned long long wall = wall_us() - t0_wall;
+        if (heartbeat_us && sim >= next_beat) {
+            fprintf(events, "{\"t_us\":%llu,\"event\":\"time\"}\n", now_us());
+            next_beat = sim + heartbeat_us;
+        }
         if (sim > wall + 500) {
             fflush(events);
             last_flush = wall;
