@@ -17,6 +17,9 @@
 static uint8_t mcusr_at_boot __attribute__((section(".noinit")));
 static uint8_t r2_at_boot __attribute__((section(".noinit")));
 
+/* First bytes past .bss/.noinit (linker symbol): the free RAM the stack grows down into. */
+extern uint8_t __heap_start;
+
 void early_boot(void) __attribute__((naked, used, section(".init3")));
 void early_boot(void)
 {
@@ -25,6 +28,11 @@ void early_boot(void)
     mcusr_at_boot = MCUSR;
     MCUSR = 0;
     wdt_disable();
+    /* Paint the free RAM so its high-water mark can be read later (the simavr harness reports
+     * it as stack_peak_bytes). SP is still RAMEND here: nothing has been pushed yet. */
+    for (uint8_t *p = &__heap_start; p < (uint8_t *)RAMEND - 8; p++) {
+        *p = 0xC5;
+    }
 }
 
 int main(void)

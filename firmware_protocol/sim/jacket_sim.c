@@ -17,7 +17,9 @@
  *   {"t_us":1300,"event":"rx_end"}   {"t_us":1400,"event":"tx_end"}
  *   {"t_us":100000,"event":"time"}   every --heartbeat-ms of simulated time (default 20)
  *   {"t_us":..,"event":"behind","lag_us":25000}
- *   {"t_us":..,"event":"exit","reason":"signal","max_lag_us":1200}
+ *   {"t_us":..,"event":"exit","reason":"signal","max_lag_us":1200,"tx_dropped":0,
+ *    "stack_peak_bytes":96}   (with --stack-from ADDR: the firmware paints free RAM from ADDR
+ *                              with 0xC5 at boot; the peak is how deep the stack reached)
  * Library chatter goes to stderr. The pty path is the one printed (no /tmp/simavr-uart0 link,
  * which every simulation on a machine would share).
  */
@@ -201,7 +203,7 @@ static unsigned long long wall_us(void)
 static void usage(void)
 {
     fprintf(stderr, "usage: jacket_sim [--events FILE] [--max-lag-ms N] [--mcusr HEX] "
-                    "[--duration-ms N] [--heartbeat-ms N] firmware.elf\n");
+                    "[--duration-ms N] [--heartbeat-ms N] [--stack-from HEXADDR] firmware.elf\n");
     exit(2);
 }
 
@@ -210,11 +212,13 @@ int main(int argc, char **argv)
     const char *elf = NULL, *events_path = NULL;
     unsigned long long max_lag_us = 20000, duration_us = 0, heartbeat_us = 20000;
     unsigned mcusr = 0x01; /* power-on reset, as a board that was just plugged in */
+    unsigned long stack_from = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--events") && i + 1 < argc) events_path = argv[++i];
         else if (!strcmp(argv[i], "--max-lag-ms") && i + 1 < argc) max_lag_us = strtoull(argv[++i], NULL, 10) * 1000ull;
         else if (!strcmp(argv[i], "--duration-ms") && i + 1 < argc) duration_us = strtoull(argv[++i], NULL, 10) * 1000ull;
         else if (!strcmp(argv[i], "--heartbeat-ms") && i + 1 < argc) heartbeat_us = strtoull(argv[++i], NULL, 10) * 1000ull;
+        else if (!strcmp(argv[i], "--stack-from") && i + 1 < argc) stack_from = strtoul(argv[++i], NULL, 16) & 0xFFFFul;
         else if (!strcmp(argv[i], "--mcusr") && i + 1 < argc) mcusr = (unsigned)strtoul(argv[++i], NULL, 16);
         else if (argv[i][0] == '-') usage();
         else elf = argv[i];
@@ -344,8 +348,14 @@ int main(int argc, char **argv)
             break;
         }
     }
-    fprintf(events, "{\"t_us\":%llu,\"event\":\"exit\",\"reason\":\"%s\",\"max_lag_us\":%llu,\"tx_dropped\":%llu}\n",
-            now_us(), reason, worst_lag, to_host_dropped);
+    long stack_peak = -1;
+    if (stack_from && stack_from <= avr->ramend) {
+        unsigned long a = stack_from;
+        while (a <= avr->ramend && avr->data[a] == 0xC5) a++;
+        stack_peak = (long)(avr->ramend + 1 - a);
+    }
+    fprintf(events, "{\"t_us\":%llu,\"event\":\"exit\",\"reason\":\"%s\",\"max_lag_us\":%llu,\"tx_dropped\":%llu,\"stack_peak_bytes\":%ld}\n",
+            now_us(), reason, worst_lag, to_host_dropped, stack_peak);
     fflush(events);
     fprintf(stderr, "jacket_sim: exit (%s), worst lag %llu us\n", reason, worst_lag);
     _exit(state == cpu_Crashed ? 3 : 0);

@@ -95,6 +95,20 @@ def build_host_library() -> Path:
     return FIRMWARE_DIR / "build" / "host" / "libjacket_host.so"
 
 
+def _symbol(elf: Path, name: str) -> int | None:
+    """Address of a symbol of the ELF (avr-nm), or None when it or avr-nm is missing."""
+    try:
+        out = subprocess.run(["avr-nm", str(elf)], capture_output=True, text=True, check=False,
+                             timeout=30).stdout
+    except FileNotFoundError:
+        return None
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[2] == name:
+            return int(parts[0], 16)
+    return None
+
+
 def _slug(text: str) -> str:
     return "".join(c if c.isalnum() else "_" for c in text)[:60]
 
@@ -131,10 +145,14 @@ class SimulatedJacket:
         exe = harness or build_harness()
         if not Path(elf).is_file():
             raise SimulationError(f"firmware {elf} does not exist: build it with make")
+        args = [str(exe), "--mcusr", f"{mcusr:x}"]
+        heap_start = _symbol(Path(elf), "__heap_start")
+        if heap_start is not None:  # the firmware paints free RAM from there: stack high-water
+            args += ["--stack-from", f"{heap_start & 0xFFFF:x}"]
         # stderr to a file: nobody reads it while running, and a full pipe would stall the sim
         self._stderr = tempfile.TemporaryFile(mode="w+")  # noqa: SIM115 (closed in close())
         self._proc = subprocess.Popen(
-            [str(exe), "--mcusr", f"{mcusr:x}", str(elf)],
+            [*args, str(elf)],
             stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=self._stderr, text=True)
         assert self._proc.stdout is not None
         self._lock = threading.Condition()
@@ -208,11 +226,18 @@ class SimulatedJacket:
         """Wait until the simulation has run past simulated time t_us."""
         self.wait_for(lambda: self.now_us >= t_us, timeout_s, f"simulated time {t_us} us")
 
-    def last_rx_end_us(self) -> int:
+    def rx_mark(self) -> int:
+        """How many frame delimiters the firmware has read so far (take it before sending)."""
         with self._lock:
-            if not self.rx_end_us:
-                raise SimulationError("the firmware has read no frame delimiter yet")
-            return self.rx_end_us[-1]
+            return len(self.rx_end_us)
+
+    def rx_end_since(self, mark: int, count: int = 1, timeout_s: float = 5.0) -> int:
+        """Simulated time of the `count`-th delimiter read after `mark`, waiting for its log
+        line (the device's answer can reach the host before the harness flushes that line)."""
+        self.wait_for(lambda: len(self.rx_end_us) >= mark + count, timeout_s,
+                      f"delimiter {mark + count} read by the firmware")
+        with self._lock:
+            return self.rx_end_us[mark + count - 1]
 
     def stderr_text(self) -> str:
         """What the harness and libsimavr printed (diagnostics)."""
@@ -222,7 +247,7 @@ class SimulatedJacket:
     # -- lifetime ---------------------------------------------------------------------------
 
     def close(self) -> dict[str, Any] | None:
-        """Stop the simulation; return its exit line (reason, max_lag_us) if it wrote one."""
+        """Stop the simulation; return its exit line (reason, max_lag_us, stack_peak_bytes)."""
         if self._proc.poll() is None:
             self._proc.terminate()
             try:

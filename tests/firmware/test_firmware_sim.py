@@ -51,9 +51,13 @@ def handshake(link: SerialLink, seq: int = 100) -> Hello:
     return reply.message
 
 
-def play(link: SerialLink, seq: int, lease_ms: int, pairs: dict[int, int]) -> DecodedFrame:
+def play(link: SerialLink, seq: int, lease_ms: int, pairs: dict[int, int],
+         sim: SimulatedJacket | None = None) -> tuple[DecodedFrame, int]:
+    """Send a PLAY; return the answer and (with `sim`) when its last byte reached the firmware."""
+    mark = sim.rx_mark() if sim else 0
     message = Play(lease_ms, tuple(MotorIntensity(m, v) for m, v in pairs.items()))
-    return link.request(message, seq)
+    reply = link.request(message, seq)
+    return reply, sim.rx_end_since(mark) if sim else -1
 
 
 def steady_duty(events: list[PinEvent], start_us: int, end_us: int) -> float:
@@ -67,15 +71,24 @@ def steady_duty(events: list[PinEvent], start_us: int, end_us: int) -> float:
     return high_fraction(events, rises[0], rises[0] + periods * PWM_PERIOD_US)
 
 
+def section_sizes(elf: Path) -> dict[str, int]:
+    out = subprocess.run(["avr-size", "-A", str(elf)], capture_output=True, text=True,
+                         check=True).stdout
+    return {line.split()[0]: int(line.split()[1]) for line in out.splitlines()
+            if line.startswith(".")}
+
+
+def static_ram(elf: Path) -> int:
+    size = section_sizes(elf)
+    return size[".data"] + size[".bss"] + size.get(".noinit", 0)
+
+
 def test_release_build_fits_the_budget(firmware_elf: Path) -> None:
     assert firmware_elf.with_suffix(".hex").is_file()
-    out = subprocess.run(["avr-size", "-A", str(firmware_elf)], capture_output=True, text=True,
-                         check=True).stdout
-    size = {line.split()[0]: int(line.split()[1]) for line in out.splitlines()
-            if line.startswith(".")}
+    size = section_sizes(firmware_elf)
     flash = size[".text"] + size[".data"]
-    ram = size[".data"] + size[".bss"] + size.get(".noinit", 0)
     assert 0 < flash <= 8192, f"flash {flash} B over the 8 KB budget"
+    ram = static_ram(firmware_elf)
     assert 0 < ram <= 1024 - 256, f"static RAM {ram} B leaves under 256 B of the 1 KB for stack"
 
 
@@ -91,9 +104,8 @@ def test_play_switches_pins_with_the_duty_and_lease(
     sim = simavr_jacket
     handshake(link)
     lease_ms = 300
-    reply = play(link, 1, lease_ms, pairs)
+    reply, t_frame = play(link, 1, lease_ms, pairs, sim)
     assert reply.message == Ack(1, AckStatus.EXECUTED)
-    t_frame = sim.last_rx_end_us()
     lease_end = t_frame + lease_ms * 1000
     sim.wait_sim_us(lease_end + 20_000)
     for motor in range(MOTORS):
@@ -121,8 +133,8 @@ def test_silent_host_stops_everything_at_the_link_watchdog(
         simavr_jacket: SimulatedJacket, link: SerialLink) -> None:
     sim = simavr_jacket
     watchdog_ms = handshake(link).link_watchdog_ms
-    assert play(link, 1, 2000, {0: 100, 7: 255}).message == Ack(1, AckStatus.EXECUTED)
-    t_last = sim.last_rx_end_us()
+    reply, t_last = play(link, 1, 2000, {0: 100, 7: 255}, sim)
+    assert reply.message == Ack(1, AckStatus.EXECUTED)
     sim.wait_sim_us(t_last + (watchdog_ms + 200) * 1000)
     for motor in (0, 7):
         events = sim.events_for(motor)
@@ -136,8 +148,8 @@ def test_corrupt_frames_and_garbage_change_no_motor(
         simavr_jacket: SimulatedJacket, link: SerialLink) -> None:
     sim = simavr_jacket
     handshake(link)
-    assert play(link, 1, 1500, {2: 100}).message == Ack(1, AckStatus.EXECUTED)
-    t_start = sim.last_rx_end_us()
+    reply, t_start = play(link, 1, 1500, {2: 100}, sim)
+    assert reply.message == Ack(1, AckStatus.EXECUTED)
     other = encode_frame(Play(1000, (MotorIntensity(5, 200),)), 2)  # would start motor 5
     bad_crc = other[:-3] + bytes([other[-3] ^ 0x01]) + other[-2:]
     truncated = other[:4] + b"\x00"                      # COBS block runs past the end
@@ -145,13 +157,15 @@ def test_corrupt_frames_and_garbage_change_no_motor(
     bad_version = encode_raw(0x24, 33, bytes(Play(1000, (MotorIntensity(5, 200),))))
     garbage = bytes(random.Random(8).randrange(256) for _ in range(300)) + b"\x00"
     resync = encode_frame(Ping(b"ok"), 9)
-    link.write(bad_crc + truncated + too_long + bad_version + garbage + resync)
+    stream = bad_crc + truncated + too_long + bad_version + garbage + resync
+    mark = sim.rx_mark()
+    link.write(stream)
     replies = link.quiet(0.3)
     answers = [r for r in replies if isinstance(r, DecodedFrame)]
     assert all(isinstance(r.message, Nak | Pong) for r in answers), answers
     assert Nak(33, NakCode.BAD_VERSION) in [r.message for r in answers]
     assert answers[-1].seq == 9 and answers[-1].message == Pong(b"ok")
-    t_end = sim.last_rx_end_us()
+    t_end = sim.rx_end_since(mark, stream.count(0))
     status = link.request(StatusRequest(), 10).message
     assert isinstance(status, Status)
     assert status.active_mask == 1 << 2
@@ -163,21 +177,21 @@ def test_corrupt_frames_and_garbage_change_no_motor(
     duty = steady_duty(sim.events_for(2), t_start + 5000, t_end + 5000)
     assert duty == pytest.approx(100 / 255, abs=0.02)
     # resynchronised for commands too: the frame refused as corrupt now runs when sent intact
-    intact = link.request(Play(200, (MotorIntensity(5, 200),)), 2)
+    intact, t_play = play(link, 2, 200, {5: 200}, sim)
     assert intact.message == Ack(2, AckStatus.EXECUTED)
-    t_play = sim.last_rx_end_us()
     sim.wait_sim_us(t_play + 10_000)
     assert any(e.level == 1 and e.t_us > t_play for e in sim.events_for(5))
 
 
 def test_flood_of_frames_neither_locks_up_nor_resets(
-        simavr_jacket: SimulatedJacket, link: SerialLink) -> None:
+        simavr_jacket: SimulatedJacket, link: SerialLink, firmware_elf: Path) -> None:
     sim = simavr_jacket
     handshake(link)
-    assert play(link, 1, 2000, {1: 128}).message == Ack(1, AckStatus.EXECUTED)
+    assert play(link, 1, 2000, {1: 128})[0].message == Ack(1, AckStatus.EXECUTED)
+    mark = sim.rx_mark()
     before = link.request(StatusRequest(), 2).message
     assert isinstance(before, Status)
-    t_flood = sim.last_rx_end_us()
+    t_flood = sim.rx_end_since(mark)
     flood = bytearray()
     for i in range(400):  # about 0.35 s of back-to-back bytes at 115200 baud
         kind = i % 4
@@ -200,14 +214,20 @@ def test_flood_of_frames_neither_locks_up_nor_resets(
     assert not any(isinstance(m, Hello) for m in messages), "the device reset during the flood"
     pong = link.request(Ping(b"end"), 77, timeout_s=0.5)
     assert pong.seq == 77 and pong.message == Pong(b"end")
+    mark = sim.rx_mark()
     after = link.request(StatusRequest(), 78).message
     assert isinstance(after, Status)
-    elapsed_ms = (sim.last_rx_end_us() - t_flood) / 1000
+    t_after = sim.rx_end_since(mark)
+    elapsed_ms = (t_after - t_flood) / 1000
     assert after.uptime_ms - before.uptime_ms == pytest.approx(elapsed_ms, abs=5)
     assert after.active_mask == 1 << 1
     # the PWM never paused: motor 1's pin kept toggling through the whole flood
-    edges = [e.t_us for e in sim.events_for(1) if t_flood <= e.t_us <= sim.last_rx_end_us()]
+    edges = [e.t_us for e in sim.events_for(1) if t_flood <= e.t_us <= t_after]
     assert max(b - a for a, b in itertools.pairwise(edges)) < PWM_PERIOD_US
+    # RAM budget with the stack's measured high-water mark (the firmware paints free RAM)
+    info = sim.close()
+    assert info is not None and info["stack_peak_bytes"] > 0
+    assert static_ram(firmware_elf) + info["stack_peak_bytes"] <= 1024
 
 
 def test_hung_main_loop_is_reset_by_the_watchdog(hang_elf: Path, harness: Path) -> None:
@@ -215,12 +235,14 @@ def test_hung_main_loop_is_reset_by_the_watchdog(hang_elf: Path, harness: Path) 
         link = SerialLink(sim.port)
         try:
             assert handshake(link).reset_cause == ResetCause.POWER_ON
-            assert play(link, 1, 1500, {0: 128}).message == Ack(1, AckStatus.EXECUTED)
+            assert play(link, 1, 1500, {0: 128})[0].message == Ack(1, AckStatus.EXECUTED)
+            mark = sim.rx_mark()
             link.write(encode_raw(0x1F, 5, b""))  # test build only: type 0xF hangs the main loop
             [boot] = link.frames(1, timeout_s=3.0)
             assert isinstance(boot, DecodedFrame) and boot.seq == 0
             assert boot.message == Hello(reset_cause=ResetCause.WATCHDOG, **REFERENCE_HELLO)
-            t_hang = sim.rx_end_us[-1]
+            t_hang = sim.rx_end_since(mark)
+            sim.wait_for(lambda: sim.tx_end_us[-1] > t_hang, 2.0, "the boot HELLO's delimiter")
             t_hello = sim.tx_end_us[-1]
             assert 200_000 <= t_hello - t_hang <= 300_000, t_hello - t_hang
             events = [e for e in sim.events_for(0) if e.t_us > t_hang]
@@ -229,8 +251,8 @@ def test_hung_main_loop_is_reset_by_the_watchdog(hang_elf: Path, harness: Path) 
             assert events[-1].level == 0 and events[-1].t_us < t_hello
             # the link carries on: new session, the same seq numbers are new commands again
             assert handshake(link, seq=1).reset_cause == ResetCause.WATCHDOG
-            assert play(link, 1, 200, {3: 255}).message == Ack(1, AckStatus.EXECUTED)
-            t_play = sim.last_rx_end_us()
+            reply, t_play = play(link, 1, 200, {3: 255}, sim)
+            assert reply.message == Ack(1, AckStatus.EXECUTED)
             sim.wait_sim_us(t_play + 10_000)
             assert any(e.level == 1 and e.t_us > t_play for e in sim.events_for(3))
         finally:
