@@ -227,7 +227,7 @@ def test_flood_of_frames_neither_locks_up_nor_resets(
     # RAM budget with the stack's measured high-water mark (the firmware paints free RAM)
     info = sim.close()
     assert info is not None and info["stack_peak_bytes"] > 0
-    assert static_ram(firmware_elf) + info["stack_peak_bytes"] <= 1024
+    assert static_ram(firmware_elf) + info["stack_peak_bytes"] <= 1024, info
 
 
 def test_hung_main_loop_is_reset_by_the_watchdog(hang_elf: Path, harness: Path) -> None:
