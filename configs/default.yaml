@@ -75,15 +75,27 @@ tracker:
 
 # Body regions on the remote video (the paper's §4.3.1, Vitruvian proportions).
 body:
-  # The frame is downscaled to this width before Haar detection (speed).
+  # The frame is downscaled to this width before the full-frame Haar search (speed).
   detect_width_px: 320
-  # Haar cascade scale step between pyramid levels.
-  scale_factor: 1.1
+  # Haar cascade scale step between pyramid levels of the full-frame search.
+  scale_factor: 1.2
   # Haar cascade neighbour count needed to keep a detection.
   min_neighbors: 5
-  # Smallest face searched, in pixels of the downscaled frame.
-  min_face_px: 30
-  # Shoulder width in face lengths (paper: 2.5, hairline to chin taken as the face length).
+  # Smallest face searched, in pixels of the downscaled frame (the cascade's window is 24).
+  min_face_px: 36
+  # A detection needs this share of the strongest detection's neighbour count to be plausible.
+  min_support: 0.5
+  # While a face is tracked, search only around it (fast); the full frame when it is lost.
+  roi_search: true
+  # Margin around the tracked face searched, in face lengths on each side.
+  roi_margin_faces: 0.6
+  # The tracked face is scaled to this size in pixels for the search around it.
+  roi_face_px: 48
+  # Haar scale step of the search around the tracked face (finer: steadier box size).
+  roi_scale_factor: 1.08
+  # Face length (hairline to chin) in detected box heights (paper: the box is the face, 1.0).
+  face_length_boxes: 1.0
+  # Shoulder width in face lengths (paper: 2.5, the Vitruvian proportions).
   shoulder_width_faces: 2.5
   # Boxes per row: the shoulder width split into squares (paper: 5).
   columns: 5
@@ -91,12 +103,16 @@ body:
   rows: 2
   # Gap between the chin and the shoulder line, in face lengths.
   neck_gap_faces: 0.25
-  # Exponential smoothing of the face box (0 = none, closer to 1 = smoother and slower).
+  # The remote video is shown mirrored (selfie view): swaps which body side a box is on.
+  mirrored: false
+  # Smoothing of the tracked face box (0 = none, closer to 1 = steadier but slower to follow).
   smoothing: 0.5
-  # Frames a lost face is held before the layout is dropped.
-  hold_frames: 10
-  # A face moving more than this many face lengths in one frame is rejected as implausible.
+  # A lost face is held this long (milliseconds) before the layout is dropped.
+  hold_ms: 500
+  # A face moving more than this many face lengths between detections is rejected as implausible.
   max_jump_faces: 1.0
+  # A face whose size changes by more than this factor between detections is rejected.
+  max_scale_change: 1.5
 
 # The wearer's haptic jacket.
 jacket:

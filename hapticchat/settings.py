@@ -91,16 +91,24 @@ class BodySettings:
     """Face detection on the remote video and the Vitruvian box layout (the paper's §4.3.1)."""
 
     detect_width_px: int = setting(320, lo=80, hi=1920)
-    scale_factor: float = setting(1.1, lo=1.01, hi=2.0)
+    scale_factor: float = setting(1.2, lo=1.01, hi=2.0)
     min_neighbors: int = setting(5, lo=0, hi=50)
-    min_face_px: int = setting(30, lo=8, hi=1000)
+    min_face_px: int = setting(36, lo=24, hi=1000)
+    min_support: float = setting(0.5, lo=0.0, hi=1.0)
+    roi_search: bool = True
+    roi_margin_faces: float = setting(0.6, lo=0.1, hi=5.0)
+    roi_face_px: int = setting(48, lo=24, hi=400)
+    roi_scale_factor: float = setting(1.08, lo=1.01, hi=2.0)
+    face_length_boxes: float = setting(1.0, lo=0.5, hi=2.0)
     shoulder_width_faces: float = setting(2.5, lo=0.5, hi=10.0)
     columns: int = setting(5, lo=1, hi=20)
     rows: int = setting(2, lo=1, hi=20)
     neck_gap_faces: float = setting(0.25, lo=0.0, hi=3.0)
-    smoothing: float = setting(0.5, lo=0.0, hi=1.0)
-    hold_frames: int = setting(10, lo=0, hi=1000)
-    max_jump_faces: float = setting(1.0, lo=0.0, hi=100.0)
+    mirrored: bool = False
+    smoothing: float = setting(0.5, lo=0.0, hi=0.95)
+    hold_ms: int = setting(500, lo=0, hi=60000)
+    max_jump_faces: float = setting(1.0, lo=0.05, hi=100.0)
+    max_scale_change: float = setting(1.5, lo=1.0, hi=10.0)
 
 
 @dataclass(frozen=True)
