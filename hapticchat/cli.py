@@ -82,9 +82,63 @@ def _run_config_check(args: argparse.Namespace, config: Config) -> int:
     return 0
 
 
+# --- regions -----------------------------------------------------------------------------------
+
+
+def _point(text: str) -> tuple[float, float]:
+    try:
+        fx, fy = (float(v) for v in text.split(","))
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(
+            f"expected FX,FY in frame coordinates, got {text!r}") from exc
+    return fx, fy
+
+
+def _add_regions(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "regions",
+                      "find the face and the numbered body boxes on a photo, video or webcam")
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("image", nargs="?", type=Path, help="a photo (PNG, JPEG, ...)")
+    source.add_argument("--video", type=Path, metavar="FILE", help="a video file")
+    source.add_argument("--camera", type=int, metavar="N", help="a webcam by index")
+    parser.add_argument("--out", type=Path, metavar="FILE",
+                        help="save the annotated last frame (.png, .jpg) "
+                        "or every frame (.avi, .mp4)")
+    parser.add_argument("--json", action="store_true", help="one JSON layout per frame")
+    parser.add_argument("--frames", type=int, metavar="N", help="stop after N frames")
+    parser.add_argument("--touch", type=_point, metavar="FX,FY",
+                        help="hit-test this point (0..1 of the frame) and draw the touched box")
+    parser.set_defaults(run=_run_regions)
+
+
+def _run_regions(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.regions import RegionsRequest, run_regions
+
+    request = RegionsRequest(image=args.image, video=args.video, camera=args.camera,
+                             out=args.out, as_json=args.json, frames=args.frames,
+                             touch=args.touch)
+    return run_regions(request, config)
+
+
 # --- bench: every benchmark adds its `_add_bench_X` to _BENCH --------------------------------
 
-_BENCH: tuple[Callable[[Subparsers], None], ...] = ()
+
+def _add_bench_body(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "body",
+                      "face detection + layout milliseconds per 640x480 frame (one core)")
+    parser.add_argument("--frames", type=int, default=90, metavar="N", help="frames to time")
+    parser.add_argument("--video", type=Path, metavar="FILE",
+                        help="time a video file (resized to 640x480) instead of the synthetic clip")
+    parser.set_defaults(run=_run_bench_body)
+
+
+def _run_bench_body(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.bench_body import run_bench_body
+
+    return run_bench_body(config.body, frames=args.frames, video=args.video)
+
+
+_BENCH: tuple[Callable[[Subparsers], None], ...] = (_add_bench_body,)
 
 
 def _add_bench(subparsers: Subparsers) -> None:
@@ -97,7 +151,7 @@ def _add_bench(subparsers: Subparsers) -> None:
 
 # --- front -------------------------------------------------------------------------------------
 
-_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config, _add_bench)
+_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config, _add_regions, _add_bench)
 
 
 def build_parser() -> argparse.ArgumentParser:

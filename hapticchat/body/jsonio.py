@@ -2,7 +2,7 @@
 
 The shape is the one `hapticchat regions` documents, normalised frame coordinates throughout:
 `{"face": [x, y, w, h], "boxes": [{"id", "x", "y", "w", "h", "row", "col", "side", "visible",
-"label"}], "held", "frame": [width_px, height_px]}`; no layout is `{"face": null, "boxes": []}`.
+"label"}], "held", "frame_px": [width_px, height_px]}`; no layout is `{"face": null, "boxes": []}`.
 `layout_from_dict` reads it back (a UI or a test may receive layouts as JSON) and checks it.
 """
 
@@ -37,7 +37,7 @@ def layout_to_dict(layout: BodyLayout | None) -> dict[str, Any]:
             for b in layout.boxes
         ],
         "held": layout.held,
-        "frame": [layout.frame_width_px, layout.frame_height_px],
+        "frame_px": [layout.frame_width_px, layout.frame_height_px],
     }
 
 
@@ -51,7 +51,7 @@ def layout_from_dict(data: Any, *, t_ms: float = 0.0) -> BodyLayout | None:
     try:
         if data["face"] is None:
             return None
-        width_px, height_px = (int(v) for v in data["frame"])
+        width_px, height_px = (int(v) for v in data["frame_px"])
         x, y, w, h = (float(v) for v in data["face"])
         face = Box(0, x, y, w, h, None, None, "centre", "face", inside_fraction(x, y, w, h))
         boxes = []

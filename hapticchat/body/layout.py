@@ -169,10 +169,28 @@ def _side(col: int, columns: int, *, mirrored: bool) -> Side:
 
 
 def _name(row: int, col: int, columns: int, side: Side) -> str:
-    outer = columns >= 3 and col in (0, columns - 1)
-    part = "shoulder" if row == 0 and outer else (
-        _ROW_PARTS[row] if row < len(_ROW_PARTS) else f"row {row + 1}")
-    return f"{side} {part}"
+    """"left shoulder", "right inner chest", "centre upper belly": unique within the layout."""
+    part = _ROW_PARTS[row] if row < len(_ROW_PARTS) else f"row {row + 1}"
+    if side == "centre":
+        return f"centre {part}"
+    per_side = columns // 2
+    distance = min(col, columns - 1 - col)  # 0 = the outermost column of that side
+    rank = per_side - distance  # 1 = next to the centre .. per_side = outermost
+    if row == 0:
+        if rank == per_side:
+            return f"{side} shoulder"
+        per_side -= 1  # the shoulder took the outermost column
+    return f"{side} {_qualifier(rank, per_side)}{part}"
+
+
+def _qualifier(rank: int, per_side: int) -> str:
+    if per_side <= 1:
+        return ""
+    if per_side == 2:
+        return ("inner ", "outer ")[rank - 1]
+    if per_side == 3:
+        return ("inner ", "middle ", "outer ")[rank - 1]
+    return f"{rank}. "
 
 
 def inside_fraction(x: float, y: float, w: float, h: float) -> float:

@@ -65,6 +65,10 @@ def test_sides_are_the_remote_persons_and_flip_when_mirrored() -> None:
     assert plain.box(1).label == "01 (right shoulder)"
     assert plain.box(5).label == "05 (left shoulder)"
     assert plain.box(8).label == "08 (centre chest)"
+    assert plain.box(2).label == "02 (right upper chest)"
+    assert plain.box(6).label == "06 (right outer chest)"
+    assert plain.box(9).label == "09 (left inner chest)"
+    assert len({b.name for b in plain.all_boxes}) == 11
     assert plain.face.label == "00 (face)"
     assert plain.box(8).number == "08"
     mirrored = build_layout((280.0, 60.0, 80.0, 80.0), W, H, BodySettings(mirrored=True))
@@ -81,7 +85,10 @@ def test_rows_columns_and_ratios_are_settings() -> None:
     assert px(layout, 1) == pytest.approx((270, 105, 25, 25))
     assert px(layout, 12) == pytest.approx((345, 155, 25, 25))
     assert {b.side for b in layout.boxes if b.col in (0, 1)} == {"right"}
-    assert layout.box(9).name == "right upper belly"
+    # Four columns: no centre column, two per side.
+    assert layout.box(9).name == "right outer upper belly"
+    assert layout.box(2).name == "right upper chest" and layout.box(4).name == "left shoulder"
+    assert len({b.name for b in layout.boxes}) == 12
 
 
 def test_boxes_off_the_frame_are_not_visible() -> None:
