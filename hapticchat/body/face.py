@@ -89,11 +89,12 @@ class FaceDetector:
         if height_px == 0 or width_px == 0:
             return ()
         scale = min(1.0, s.detect_width_px / width_px)
-        small = image
+        # Grey first: resizing one channel costs a third of resizing three.
+        grey = _grey(image)
         if scale < 1.0:
             size = (max(1, round(width_px * scale)), max(1, round(height_px * scale)))
-            small = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
-        grey = cv2.equalizeHist(_grey(small))
+            grey = cv2.resize(grey, size, interpolation=cv2.INTER_AREA)
+        grey = cv2.equalizeHist(grey)
         min_px = max(_CASCADE_WINDOW_PX, s.min_face_px)
         return self._search(grey, s.scale_factor, min_px, 0, scale, 0.0, 0.0)
 

@@ -25,6 +25,9 @@ __all__ = ["FACE_ID", "BodyLayout", "Box", "Hit", "Side", "build_layout", "insid
 
 FACE_ID = 0
 
+# In box widths: far below a pixel, far above float rounding.
+_EDGE_TOLERANCE = 1e-9
+
 Side = Literal["left", "right", "centre"]
 
 # Body part under each row of boxes, top row first (row 0 sits on the shoulder line).
@@ -117,7 +120,8 @@ class BodyLayout:
         first = self.boxes[0]
         gx = (fx - first.x) / first.w
         gy = (fy - first.y) / first.h
-        col, row = math.floor(gx), math.floor(gy)
+        # The tolerance puts a box's own top-left corner in it despite rounding of x0 + col * w.
+        col, row = math.floor(gx + _EDGE_TOLERANCE), math.floor(gy + _EDGE_TOLERANCE)
         if not (0 <= col < self.columns and 0 <= row < self.rows):
             return None
         return _hit(self.boxes[row * self.columns + col], gx - col, gy - row)

@@ -69,3 +69,14 @@ def test_a_file_that_is_no_cascade_is_one_line_body_error(tmp_path: Path) -> Non
     bad.write_text("<opencv_storage></opencv_storage>\n")
     with pytest.raises(BodyError, match="cannot be loaded"):
         FaceDetector(BodySettings(), cascade_path=bad)
+
+
+def test_weak_larger_false_face_is_not_plausible(astronaut_bgr: np.ndarray) -> None:
+    # With finer scale steps the cascade also fires, weakly, on the backdrop right of her face,
+    # with a box larger than her face: "the largest face" alone would pick it.
+    fine = BodySettings(scale_factor=1.1)
+    every = FaceDetector(BodySettings(scale_factor=1.1, min_support=0.0)).detect(astronaut_bgr)
+    assert len(every) == 2 and every[0].cx_px > 300 and every[0].h_px > every[1].h_px
+    assert every[0].neighbours < 0.5 * every[1].neighbours
+    (face,) = FaceDetector(fine).detect(astronaut_bgr)
+    assert abs(face.cx_px - 224) < 12 and abs(face.cy_px - 113) < 12
