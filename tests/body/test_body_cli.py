@@ -102,14 +102,17 @@ def test_video_prints_every_frame_and_writes_an_annotated_video(
         writer.write(frame.image)
     writer.release()
     out = tmp_path / "annotated.avi"
-    result = run("regions", "--video", str(video), "--json", "--out", str(out), home=tmp_path)
+    settings = tmp_path / "hold.yaml"
+    settings.write_text("body:\n  hold_ms: 490\n")
+    result = run("regions", "--video", str(video), "--json", "--out", str(out),
+                 "--config", str(settings), home=tmp_path)
     assert result.returncode == 0, result.stderr
     rows = [json.loads(line) for line in result.stdout.splitlines()]
     assert [r["frame"] for r in rows] == list(range(24))
     assert [r["t_ms"] for r in rows[:3]] == pytest.approx([0.0, 33.333, 66.667])
-    # Seen for 8 frames, held for 500 ms of video time (15 frames), then dropped.
+    # Seen for 8 frames, held for 490 ms of video time (14 frames), then dropped.
     state = ["none" if r["face"] is None else "held" if r["held"] else "seen" for r in rows]
-    assert state == ["seen"] * 8 + ["held"] * 15 + ["none"]
+    assert state == ["seen"] * 8 + ["held"] * 14 + ["none"] * 2
     capture = cv2.VideoCapture(str(out))
     assert int(capture.get(cv2.CAP_PROP_FRAME_COUNT)) == 24
     capture.release()

@@ -120,8 +120,10 @@ def test_hits_on_centres_edges_and_outside(astronaut_bgr: np.ndarray) -> None:
         assert far.u_in_box == pytest.approx(0.999) and far.v_in_box == pytest.approx(0.999)
     one, six = layout.box(1), layout.box(6)
     # Across a shared edge the point moves to the neighbour: right of box 1 is box 2, below is 6.
-    assert layout.hit(one.x + one.w * 1.001, one.cy).box_id == 2  # type: ignore[union-attr]
-    assert layout.hit(one.cx, one.y + one.h * 1.001).box_id == 6  # type: ignore[union-attr]
+    right = layout.hit(one.x + one.w * 1.001, one.cy)
+    below = layout.hit(one.cx, one.y + one.h * 1.001)
+    assert right is not None and right.box_id == 2
+    assert below is not None and below.box_id == 6
     # Outside: left of the grid, below the last row, between face and shoulders, off the frame.
     eps = 1e-6
     assert layout.hit(one.x - eps, one.cy) is None

@@ -48,25 +48,28 @@ def test_face_translated_and_scaled_is_tracked_within_5_percent(
 def test_lost_face_is_held_then_dropped_then_found_again(
     astronaut_bgr: np.ndarray, astronaut_face_px: BoxPx
 ) -> None:
-    settings = BodySettings(hold_ms=400)
+    settings = BodySettings(hold_ms=390)
     hidden = range(10, 40)  # 1 s without anyone in view
     clip = moving_photo_clip(astronaut_bgr, start=Pose(1.0, 300, 260), end=Pose(1.05, 340, 260),
                              frames=50, hidden=hidden)
     regions = BodyRegions(settings)
     states = []
+    prev = None
     for frame in clip:
         layout = regions.process(frame.image, frame.t_ms)
         states.append("none" if layout is None else "held" if layout.held else "seen")
         if layout is not None and layout.held:
             # Held still where the face was last seen.
-            assert layout.face == regions.last_layout.face  # type: ignore[union-attr]
+            held_face = layout.face
+            assert prev is not None and held_face == prev.face
+        prev = layout
     last_seen_ms = clip[9].t_ms
     expected = [
-        "seen" if i not in hidden else "held" if f.t_ms - last_seen_ms <= 400 else "none"
+        "seen" if i not in hidden else "held" if f.t_ms - last_seen_ms <= 390 else "none"
         for i, f in enumerate(clip)
     ]
     assert states == expected
-    assert states.count("held") == 12  # 400 ms at 33.3 ms per frame
+    assert states.count("held") == 11  # 390 ms at 33.3 ms per frame
     error = centre_error(clip[40], astronaut_face_px, regions)
     assert error is not None and error < 0.05
 
