@@ -257,3 +257,34 @@ def test_hung_main_loop_is_reset_by_the_watchdog(hang_elf: Path, harness: Path) 
             assert any(e.level == 1 and e.t_us > t_play for e in sim.events_for(3))
         finally:
             link.close()
+
+
+def test_duplicate_is_acked_not_executed_and_refusals_change_nothing(
+        simavr_jacket: SimulatedJacket, link: SerialLink) -> None:
+    sim = simavr_jacket
+    handshake(link)
+    frame = encode_frame(Play(200, (MotorIntensity(4, 255),)), 21)
+    mark = sim.rx_mark()
+    link.write(frame)
+    assert link.frames(1)[0] == DecodedFrame(21, Ack(21, AckStatus.EXECUTED))
+    t_first = sim.rx_end_since(mark)
+    sim.wait_sim_us(t_first + 100_000)
+    link.write(frame)  # a retransmission 100 ms later: acknowledged, lease not restarted
+    assert link.frames(1)[0] == DecodedFrame(21, Ack(21, AckStatus.DUPLICATE))
+    # five motors at once is over max_active 4, and motor 10 does not exist: refused whole
+    too_many = {0: 9, 1: 9, 2: 9, 3: 9, 5: 9}
+    assert play(link, 22, 500, too_many)[0].message == Nak(22, NakCode.TOO_MANY_ACTIVE)
+    assert play(link, 23, 500, {0: 9, 10: 9})[0].message == Nak(23, NakCode.BAD_MOTOR)
+    sim.wait_sim_us(t_first + 230_000)
+    events = [e for e in sim.pin_events if e.t_us > t_first]
+    assert [(e.motor, e.level) for e in events] == [(4, 1), (4, 0)]
+    assert abs(events[1].t_us - (t_first + 200_000)) <= 2000  # the first lease, not renewed
+
+
+def test_port_can_be_closed_and_reopened(simavr_jacket: SimulatedJacket) -> None:
+    for seq in (1, 2):  # as the driver does after an unplug: reopen, flush, HELLO request
+        link = SerialLink(simavr_jacket.port)
+        try:
+            assert handshake(link, seq).motor_count == MOTORS
+        finally:
+            link.close()
