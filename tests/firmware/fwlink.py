@@ -72,6 +72,17 @@ class SerialLink:
         assert isinstance(reply, DecodedFrame), f"device sent a broken frame: {reply}"
         return reply
 
+    def until(self, seq: int, timeout_s: float = 5.0) -> list[DecodedFrame | FrameError]:
+        """Everything received up to and including the first intact frame with `seq`."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            for index, item in enumerate(self.received):
+                if isinstance(item, DecodedFrame) and item.seq == seq:
+                    got, self.received = self.received[: index + 1], self.received[index + 1:]
+                    return got
+            self.poll()
+        raise AssertionError(f"no frame with seq {seq} within {timeout_s} s: {self.received}")
+
     def quiet(self, wait_s: float) -> list[DecodedFrame | FrameError]:
         """Everything the device sends within wait_s (for 'answers nothing')."""
         deadline = time.monotonic() + wait_s

@@ -160,7 +160,7 @@ def test_corrupt_frames_and_garbage_change_no_motor(
     stream = bad_crc + truncated + too_long + bad_version + garbage + resync
     mark = sim.rx_mark()
     link.write(stream)
-    replies = link.quiet(0.3)
+    replies = link.until(9)
     answers = [r for r in replies if isinstance(r, DecodedFrame)]
     assert all(isinstance(r.message, Nak | Pong) for r in answers), answers
     assert Nak(33, NakCode.BAD_VERSION) in [r.message for r in answers]
@@ -208,12 +208,12 @@ def test_flood_of_frames_neither_locks_up_nor_resets(
     for k in range(5):  # keep the link watchdog fed after the flood, as the driver's pings do
         replies += link.quiet(0.15)
         link.send(Ping(b"k"), 200 + k)
-    replies += link.quiet(0.1)
+    link.send(Ping(b"end"), 77)
+    replies += link.until(77)
     messages = [r.message for r in replies if isinstance(r, DecodedFrame)]
     assert len(messages) >= 100, "the device stopped answering during the flood"
     assert not any(isinstance(m, Hello) for m in messages), "the device reset during the flood"
-    pong = link.request(Ping(b"end"), 77, timeout_s=0.5)
-    assert pong.seq == 77 and pong.message == Pong(b"end")
+    assert messages[-1] == Pong(b"end")
     mark = sim.rx_mark()
     after = link.request(StatusRequest(), 78).message
     assert isinstance(after, Status)
