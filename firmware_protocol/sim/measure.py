@@ -7,14 +7,15 @@ pty, one at a time. From the harness's log, in simulated microseconds, per PLAY:
 - off: frame end + lease -> the pin low. The device ends a lease at its millisecond counter
   value t + L, t being the counter when the frame was handled, so this lies in about (-1, 0] ms;
 - ack: frame end -> the ACK's delimiter written to the UART.
-It prints p50 / p95 / max of each, the stack high-water mark and the harness's worst lag behind
-real time. Stdlib only: the pty is opened with os.open.
+It prints min / p50 / p95 / max of each, the stack high-water mark, the harness's worst lag
+behind real time and the host CPU it used. Stdlib only: the pty is opened with os.open.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import select
 import statistics
 import sys
@@ -28,15 +29,16 @@ from .runner import SimulatedJacket, build_firmware, build_harness
 __all__ = ["main"]
 
 
-def _read_frame(fd: int, decoder: FrameDecoder, timeout_s: float) -> DecodedFrame:
+def _read_frame(fd: int, decoder: FrameDecoder, seq: int, timeout_s: float) -> DecodedFrame:
+    """The next intact frame with `seq` (the answer to our frame); others are skipped."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         ready, _, _ = select.select([fd], [], [], 0.01)
         if ready:
             for item in decoder.feed(os.read(fd, 256)):
-                if isinstance(item, DecodedFrame):
+                if isinstance(item, DecodedFrame) and item.seq == seq:
                     return item
-    raise TimeoutError("no answer from the simulated jacket")
+    raise TimeoutError(f"no answer to seq {seq} from the simulated jacket")
 
 
 def _ack_after(sim: SimulatedJacket, t_us: int) -> int:
@@ -59,23 +61,26 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--lease-ms", type=int, default=30, help="lease of each PLAY")
     args = parser.parse_args(argv)
     elf = build_firmware()
-    with SimulatedJacket(elf, build_harness()) as sim:
+    harness = build_harness()
+    cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    wall_start = time.monotonic()
+    with SimulatedJacket(elf, harness) as sim:
+        sim.wait_booted()
         fd = os.open(sim.port, os.O_RDWR | os.O_NOCTTY)
         try:
             tty.setraw(fd)
             decoder = FrameDecoder(Direction.TO_HOST)
-            time.sleep(0.05)  # the boot HELLO goes out; read and drop it with the answer below
-            os.write(fd, b"\x00" + encode_frame(HelloRequest(), 0))
-            _read_frame(fd, decoder, 2.0)
+            os.write(fd, b"\x00" + encode_frame(HelloRequest(), 200))  # skips the boot HELLO
+            _read_frame(fd, decoder, 200, 2.0)
             on_us: list[int] = []
             off_us: list[int] = []
             ack_us: list[int] = []
             for run in range(args.runs):
                 motor = run % 4
-                seq = (run + 1) & 0xFF
+                seq = run % 200 + 1
                 mark = sim.rx_mark()
                 os.write(fd, encode_frame(Play(args.lease_ms, (MotorIntensity(motor, 255),)), seq))
-                reply = _read_frame(fd, decoder, 2.0)
+                reply = _read_frame(fd, decoder, seq, 2.0)
                 if reply.message != Ack(seq, 0):
                     print(f"unexpected answer {reply}", file=sys.stderr)
                     return 1
@@ -93,11 +98,16 @@ def main(argv: list[str] | None = None) -> int:
         finally:
             os.close(fd)
         info = sim.close() or {}
+    cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu_s = (cpu_after.ru_utime + cpu_after.ru_stime) - (cpu_before.ru_utime + cpu_before.ru_stime)
+    simulated_s = info.get("t_us", 0) / 1e6
     print(_stats("frame end -> pin on", on_us))
     print(_stats("frame end + lease -> pin off", off_us))
     print(_stats("frame end -> ACK written", ack_us))
     print(f"{'stack high-water mark':<30} {info.get('stack_peak_bytes')} B")
     print(f"{'harness worst lag behind wall':<30} {info.get('max_lag_us', 0) / 1000:.1f} ms")
+    print(f"{'harness host CPU':<30} {cpu_s:.2f} s for {simulated_s:.2f} s simulated "
+          f"({time.monotonic() - wall_start:.2f} s wall)")
     return 0
 
 

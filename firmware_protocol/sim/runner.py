@@ -222,6 +222,12 @@ class SimulatedJacket:
                     raise SimulationError(f"timed out after {timeout_s} s waiting for {what}")
                 self._lock.wait(min(left, 0.05))
 
+    def wait_booted(self, timeout_s: float = 5.0) -> None:
+        """Wait until the firmware has sent its boot HELLO (plus 5 ms for it to reach the pty).
+        Bytes sent before the firmware enables its UART are lost, as on a real chip."""
+        self.wait_for(lambda: len(self.tx_end_us) >= 1, timeout_s, "the boot HELLO")
+        self.wait_sim_us(self.tx_end_us[0] + 5000, timeout_s)
+
     def wait_sim_us(self, t_us: int, timeout_s: float = 10.0) -> None:
         """Wait until the simulation has run past simulated time t_us."""
         self.wait_for(lambda: self.now_us >= t_us, timeout_s, f"simulated time {t_us} us")

@@ -29,8 +29,7 @@ def start_simulation(elf: Path, harness: Path) -> SimulatedJacket:
     """Start a simulation and let its boot HELLO go out before anyone opens the port."""
     sim = SimulatedJacket(elf, harness)
     try:
-        sim.wait_for(lambda: len(sim.tx_end_us) >= 1, 5.0, "the boot HELLO")
-        sim.wait_sim_us(sim.tx_end_us[0] + 5000)
+        sim.wait_booted()
     except Exception:
         sim.close()
         raise
