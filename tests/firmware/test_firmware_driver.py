@@ -20,6 +20,7 @@ from tests.firmware.fwlink import start_simulation
 
 jacket = pytest.importorskip("hapticchat.jacket", reason="the jacket driver is not on this branch")
 jacket_link = pytest.importorskip("hapticchat.jacket.link")
+jacket_session = pytest.importorskip("hapticchat.jacket.session")
 
 pytestmark = pytest.mark.firmware
 
@@ -94,3 +95,31 @@ async def test_driver_carries_on_after_a_watchdog_reset(hang_elf: Path, harness:
                        for e in itertools.islice(sim.pin_events, mark, None))
         finally:
             await driver.close()
+
+
+async def test_touch_on_a_box_runs_that_boxs_motors(simavr_jacket: SimulatedJacket) -> None:
+    from hapticchat.settings import JacketSettings
+
+    sim = simavr_jacket
+    settings = JacketSettings(port=sim.port, smooth_rendering=False)
+    session = await jacket_session.JacketSession.open(settings)
+    try:
+        t0 = sim.now_us
+        sent = session.touch(3, "down", 0.5, 0.5, 0.6)
+        assert sent.levels and set(sent.levels) == set(session.layout.motors_for(3))
+        await asyncio.sleep(0.5)
+        t1 = sim.now_us
+        session.touch(3, "up")
+        await asyncio.sleep(0.3)
+        for motor in range(10):
+            events = [e for e in sim.events_for(motor) if e.t_us >= t0]
+            if motor not in sent.levels:
+                assert events == [], f"motor {motor} is not under box 3 but ran"
+                continue
+            rise = events[0].t_us + 2 * PWM_PERIOD_US
+            periods = (t1 - rise) // PWM_PERIOD_US
+            duty = high_fraction(events, rise, rise + periods * PWM_PERIOD_US)
+            assert duty == pytest.approx(sent.levels[motor] / 255, abs=0.02)
+            assert events[-1].level == 0  # released: off
+    finally:
+        await session.close()
