@@ -8,6 +8,8 @@ way (build with `build_firmware()`/`build_harness()` from `firmware_protocol.sim
 
 from __future__ import annotations
 
+import os
+import subprocess
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -22,7 +24,15 @@ TOOLS_INSTALL = "apt-get install gcc-avr avr-libc simavr libsimavr-dev libelf-de
 
 @pytest.fixture(scope="session")
 def firmware_tools() -> None:
-    require_tools("avr-gcc", "avr-size", "simavr", "make", "cc", install=TOOLS_INSTALL)
+    require_tools("avr-gcc", "avr-size", "simavr", "pkg-config", "make", "cc",
+                  install=TOOLS_INSTALL)
+    # the harness needs the library's headers, which the simavr executable does not bring
+    found = subprocess.run(["pkg-config", "--exists", "simavr"], check=False).returncode == 0
+    if not found:
+        message = f"libsimavr-dev is missing: install with `{TOOLS_INSTALL}`"
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail(message)
+        pytest.skip(message)
 
 
 @pytest.fixture(scope="session")
