@@ -1,8 +1,9 @@
-"""The project's JacketDriver against the real firmware in simavr, over the pty.
+"""The project's JacketDriver against the jacket emulator and the real firmware in simavr alike.
 
-The driver opens the simulated jacket like a board, gets its HELLO, runs motors (the pins switch
-in simulated time), holds a touch across several leases without a gap, and carries on after the
-firmware's watchdog reset (the hang test build), as it must after a real board resets.
+The behavioural tests are parametrised over both backends and read each one's own record of
+what the motors did (the emulator's timeline; the firmware's pin log, PWM pulses merged into
+on-intervals), so passing on both shows the emulator behaves like the firmware. Tests that need
+the real chip (PWM duty and latency in simulated time, a watchdog reset) run on simavr only.
 """
 
 from __future__ import annotations
@@ -10,11 +11,14 @@ from __future__ import annotations
 import asyncio
 import itertools
 import os
+from collections.abc import AsyncIterator, Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pytest
 
-from firmware_protocol import AckStatus, ResetCause, encode_raw
+from firmware_protocol import AckStatus, DeviceConfig, ResetCause, encode_raw
 from firmware_protocol.sim import SimulatedJacket, high_fraction
 from tests.firmware.fwlink import start_simulation
 
@@ -25,19 +29,131 @@ jacket_session = pytest.importorskip("hapticchat.jacket.session")
 pytestmark = pytest.mark.firmware
 
 PWM_PERIOD_US = 2040
+MOTORS = 10
 
 
-async def test_driver_gets_hello_and_runs_pins(simavr_jacket: SimulatedJacket) -> None:
+@dataclass
+class Backend:
+    """One jacket to drive: how to reach it and what its motors did (on-intervals in ms)."""
+
+    name: str
+    url: str
+    emulator: Any
+    intervals: Callable[[int], list[tuple[float, float | None]]]
+
+
+def pin_intervals(sim: SimulatedJacket, motor: int) -> list[tuple[float, float | None]]:
+    """Motor on-intervals from its pin log: PWM pulses less than a period apart are one run."""
+    out: list[tuple[float, float | None]] = []
+    start: int | None = None
+    last_fall: int | None = None
+    for event in sim.events_for(motor):
+        if event.level == 1:
+            if start is None or last_fall is None or event.t_us - last_fall > PWM_PERIOD_US:
+                if start is not None and last_fall is not None:
+                    out.append((start / 1000, last_fall / 1000))
+                start = event.t_us
+            last_fall = None
+        else:
+            last_fall = event.t_us
+    if start is not None:
+        out.append((start / 1000, None if last_fall is None else last_fall / 1000))
+    return out
+
+
+@pytest.fixture(params=["emulator", "simavr"])
+async def backend(request: pytest.FixtureRequest) -> AsyncIterator[Backend]:
+    if request.param == "emulator":
+        emulator = jacket.JacketEmulator(DeviceConfig())
+
+        def timeline(motor: int) -> list[tuple[float, float | None]]:
+            return [(i.start_ms, i.end_ms) for i in emulator.timeline.intervals(motor)]
+
+        yield Backend("emulator", "emulator", emulator, timeline)
+        return
+    sim = request.getfixturevalue("simavr_jacket")
+    yield Backend("simavr", sim.port, None, lambda motor: pin_intervals(sim, motor))
+
+
+async def open_driver(backend: Backend, **kwargs: Any) -> Any:
+    return await jacket.JacketDriver.open(backend.url, emulator=backend.emulator, **kwargs)
+
+
+async def test_driver_gets_the_hello(backend: Backend) -> None:
+    driver = await open_driver(backend)
+    try:
+        hello = driver.hello
+        # the emulator plays an Uno reset by opening the port; the simulated chip just powered
+        # on (a pty has no DTR line to reset it with)
+        assert hello is not None
+        assert hello.reset_cause in (ResetCause.POWER_ON, ResetCause.EXTERNAL)
+        assert (hello.motor_count, hello.max_lease_ms, hello.link_watchdog_ms, hello.max_active,
+                hello.max_on_ms) == (MOTORS, 2000, 500, 4, 10000)
+    finally:
+        await driver.close()
+
+
+async def test_play_runs_a_motor_for_its_lease(backend: Backend) -> None:
+    driver = await open_driver(backend)
+    try:
+        result = await driver.play({2: 255}, 300)
+        assert result.ok and result.ack_status == AckStatus.EXECUTED
+        await asyncio.sleep(0.45)
+        [(start, end)] = backend.intervals(2)
+        assert end is not None and end - start == pytest.approx(300, abs=2)
+        assert all(backend.intervals(m) == [] for m in range(MOTORS) if m != 2)
+    finally:
+        await driver.close()
+
+
+async def test_hold_keeps_a_motor_running_across_leases(backend: Backend) -> None:
+    driver = await open_driver(backend)
+    try:
+        driver.hold("touch", {6: 255}, 150)  # renewed before each 150 ms lease ends
+        await asyncio.sleep(1.0)
+        driver.release("touch")
+        await asyncio.sleep(0.4)
+        [(start, end)] = backend.intervals(6)  # one run: the renewals left no gap
+        assert end is not None and 900 <= end - start <= 1000 + 150 + 100
+    finally:
+        await driver.close()
+
+
+async def test_touch_on_a_box_runs_that_boxs_motors(backend: Backend) -> None:
+    from hapticchat.settings import JacketSettings
+
+    settings = JacketSettings(port=backend.url, smooth_rendering=False)
+    session = await jacket_session.JacketSession.open(settings, emulator=backend.emulator)
+    try:
+        sent = session.touch(3, "down", 0.5, 0.5, 0.6)
+        assert sent.levels and set(sent.levels) == set(session.layout.motors_for(3))
+        await asyncio.sleep(0.5)
+        session.touch(3, "up")
+        await asyncio.sleep(0.3)
+        for motor in range(MOTORS):
+            runs = backend.intervals(motor)
+            if motor not in sent.levels:
+                assert runs == [], f"motor {motor} is not under box 3 but ran"
+            else:
+                [(start, end)] = runs
+                assert end is not None and end - start >= 450
+    finally:
+        await session.close()
+
+
+# -- the real chip only ------------------------------------------------------------------------
+
+
+async def test_driver_play_switches_pins_with_the_duty(simavr_jacket: SimulatedJacket) -> None:
     sim = simavr_jacket
     driver = await jacket.JacketDriver.open(sim.port)
     try:
-        hello = driver.hello
-        assert hello is not None and hello.motor_count == 10
-        assert hello.reset_cause == ResetCause.POWER_ON
         mark = sim.rx_mark()
         result = await driver.play({2: 128}, 300)
         assert result.ok and result.ack_status == AckStatus.EXECUTED
         # the PLAY's delimiter is the last one read before the ACK went out
+        sim.wait_for(lambda: bool(sim.tx_end_us) and sim.tx_end_us[-1] > sim.rx_end_us[-1], 2.0,
+                     "the ACK")
         t_frame = max(t for t in sim.rx_end_us[mark:] if t <= sim.tx_end_us[-1])
         sim.wait_sim_us(t_frame + 320_000)
         events = [e for e in sim.events_for(2) if e.t_us >= t_frame]
@@ -46,24 +162,6 @@ async def test_driver_gets_hello_and_runs_pins(simavr_jacket: SimulatedJacket) -
         duty = high_fraction(events, rise, rise + 100 * PWM_PERIOD_US)
         assert duty == pytest.approx(128 / 255, abs=0.02)
         assert events[-1].level == 0 and events[-1].t_us <= t_frame + 302_000
-    finally:
-        await driver.close()
-
-
-async def test_driver_hold_keeps_a_motor_running_across_leases(
-        simavr_jacket: SimulatedJacket) -> None:
-    sim = simavr_jacket
-    driver = await jacket.JacketDriver.open(sim.port)
-    try:
-        t0 = sim.now_us
-        driver.hold("touch", {6: 255}, 150)  # renewed before each 150 ms lease ends
-        await asyncio.sleep(1.0)
-        driver.release("touch")
-        await asyncio.sleep(0.4)
-        events = [e for e in sim.events_for(6) if e.t_us >= t0]
-        # on once, off once: the renewals left no gap across six leases
-        assert [e.level for e in events] == [1, 0]
-        assert events[1].t_us - events[0].t_us >= 900_000
     finally:
         await driver.close()
 
@@ -95,31 +193,3 @@ async def test_driver_carries_on_after_a_watchdog_reset(hang_elf: Path, harness:
                        for e in itertools.islice(sim.pin_events, mark, None))
         finally:
             await driver.close()
-
-
-async def test_touch_on_a_box_runs_that_boxs_motors(simavr_jacket: SimulatedJacket) -> None:
-    from hapticchat.settings import JacketSettings
-
-    sim = simavr_jacket
-    settings = JacketSettings(port=sim.port, smooth_rendering=False)
-    session = await jacket_session.JacketSession.open(settings)
-    try:
-        t0 = sim.now_us
-        sent = session.touch(3, "down", 0.5, 0.5, 0.6)
-        assert sent.levels and set(sent.levels) == set(session.layout.motors_for(3))
-        await asyncio.sleep(0.5)
-        t1 = sim.now_us
-        session.touch(3, "up")
-        await asyncio.sleep(0.3)
-        for motor in range(10):
-            events = [e for e in sim.events_for(motor) if e.t_us >= t0]
-            if motor not in sent.levels:
-                assert events == [], f"motor {motor} is not under box 3 but ran"
-                continue
-            rise = events[0].t_us + 2 * PWM_PERIOD_US
-            periods = (t1 - rise) // PWM_PERIOD_US
-            duty = high_fraction(events, rise, rise + periods * PWM_PERIOD_US)
-            assert duty == pytest.approx(sent.levels[motor] / 255, abs=0.02)
-            assert events[-1].level == 0  # released: off
-    finally:
-        await session.close()
