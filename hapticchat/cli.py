@@ -82,9 +82,87 @@ def _run_config_check(args: argparse.Namespace, config: Config) -> int:
     return 0
 
 
+# --- jacket ------------------------------------------------------------------------------------
+
+
+def _add_jacket(subparsers: Subparsers) -> None:
+    group = _group(subparsers, "jacket", "the haptic jacket: ports, info, pulse, test, emulator")
+    ports = _command(group, "ports", "list serial ports (known Arduino/USB-serial boards first)")
+    ports.set_defaults(run=_run_jacket_ports, needs_config=False)
+    port_help = "serial URL or path, auto, or emulator (default: jacket.port)"
+    info = _command(group, "info", "open the jacket and show its HELLO and STATUS")
+    info.add_argument("--port", metavar="URL", help=port_help)
+    info.set_defaults(run=_run_jacket_info)
+    pulse = _command(group, "pulse", "run the motors of one body box for a moment")
+    pulse.add_argument("box", type=int, help="box id: 0 = face, 1..N torso boxes row-major")
+    pulse.add_argument("--port", metavar="URL", help=port_help)
+    pulse.add_argument("--intensity", type=float, default=1.0, metavar="F",
+                       help="0.0..1.0 (capped by jacket.max_intensity)")
+    pulse.add_argument("--ms", type=int, default=300, metavar="N", help="duration in ms")
+    pulse.set_defaults(run=_run_jacket_pulse)
+    test = _command(group, "test", "run every motor in turn and check each ACK")
+    test.add_argument("--port", metavar="URL", help=port_help)
+    test.set_defaults(run=_run_jacket_test)
+    emulate = _command(group, "emulate", "serve the jacket emulator on a pty until Ctrl-C")
+    emulate.add_argument("--tcp", type=int, metavar="PORT",
+                         help="also serve socket://127.0.0.1:PORT")
+    emulate.add_argument("--quiet", action="store_true", help="do not print motor changes")
+    emulate.set_defaults(run=_run_jacket_emulate)
+
+
+def _run_jacket_ports(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import jacket
+
+    print(jacket.ports())
+    return 0
+
+
+def _run_jacket_info(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import jacket
+
+    print(jacket.info(config, args.port))
+    return 0
+
+
+def _run_jacket_pulse(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import jacket
+
+    print(jacket.pulse(config, args.port, args.box, args.intensity, args.ms))
+    return 0
+
+
+def _run_jacket_test(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import jacket
+
+    print(jacket.test(config, args.port))
+    return 0
+
+
+def _run_jacket_emulate(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import jacket
+
+    return jacket.emulate(config, args.tcp, quiet=args.quiet)
+
+
+def _add_bench_jacket(subparsers: Subparsers) -> None:
+    bench = _command(subparsers, "jacket", "command -> ACK round trip of the jacket link")
+    bench.add_argument("--port", metavar="URL", default="emulator-pty",
+                       help="serial URL, emulator, or emulator-pty (default: a separate "
+                       "emulator process on a pty paced at the baud rate)")
+    bench.add_argument("--count", type=int, default=1000, metavar="N", help="PLAY commands")
+    bench.set_defaults(run=_run_bench_jacket)
+
+
+def _run_bench_jacket(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import jacket
+
+    print(jacket.bench(config, args.port, args.count))
+    return 0
+
+
 # --- bench: every benchmark adds its `_add_bench_X` to _BENCH --------------------------------
 
-_BENCH: tuple[Callable[[Subparsers], None], ...] = ()
+_BENCH: tuple[Callable[[Subparsers], None], ...] = (_add_bench_jacket,)
 
 
 def _add_bench(subparsers: Subparsers) -> None:
@@ -97,7 +175,7 @@ def _add_bench(subparsers: Subparsers) -> None:
 
 # --- front -------------------------------------------------------------------------------------
 
-_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config, _add_bench)
+_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config, _add_jacket, _add_bench)
 
 
 def build_parser() -> argparse.ArgumentParser:

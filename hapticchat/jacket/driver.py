@@ -281,7 +281,7 @@ class JacketDriver:
             try:
                 self._port.write(data)
             except Exception as exc:  # pyserial raises SerialException, sockets OSError
-                self._lost(f"write failed: {exc}")
+                self._lost(f"port error: {exc}")
         for event in self._link.take_events():
             self._on_link_event(event)
 
