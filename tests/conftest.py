@@ -22,3 +22,11 @@ def require_tools(*executables: str, install: str) -> None:
     if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
         pytest.fail(message)
     pytest.skip(message)
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption(
+        "--jacket-port", metavar="URL", default=None,
+        help="run the jacket driver suite against this port (a real board or simavr pty) "
+        "instead of the emulator",
+    )

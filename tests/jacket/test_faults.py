@@ -1,0 +1,127 @@
+"""Through a link that drops, corrupts and duplicates bytes, commands run exactly once or fail
+visibly, and no motor outlives its lease (issue 7, "Done when")."""
+
+from __future__ import annotations
+
+import asyncio
+from collections import Counter
+
+import pytest
+
+from firmware_protocol import DeviceConfig, MotorIntensity, Play
+from hapticchat import clock
+from hapticchat.jacket import (
+    EmulatorPort,
+    FaultRates,
+    FaultyPort,
+    HostLink,
+    JacketDriver,
+    JacketEmulator,
+    LinkTiming,
+    Outcome,
+)
+from hapticchat.jacket.emulator import ExecutedCommand, MotorTimeline
+from hapticchat.jacket.virtual import VirtualWire
+
+ONE_PERCENT = FaultRates(drop=0.01, corrupt=0.01, duplicate=0.01)
+
+
+def unique_play(i: int) -> Play:
+    # (lease, intensity) differ for every i < 50,000, so an execution names its command.
+    return Play(50 + i % 200, (MotorIntensity(i % 4, 1 + (i // 200) % 255),))
+
+
+def key(play: Play) -> tuple[int, int]:
+    return play.lease_ms, play.pairs[0].intensity
+
+
+def check_exactly_once(submitted: dict[tuple[int, int], bool],
+                       executed: list[ExecutedCommand]) -> Counter[tuple[int, int]]:
+    runs = Counter(key(e.command) for e in executed if isinstance(e.command, Play))
+    assert set(runs) <= set(submitted), "the device ran a command nobody sent"
+    assert max(runs.values()) == 1, "a command ran twice"
+    missing = [k for k, ok in submitted.items() if ok and runs[k] != 1]
+    assert not missing, f"{len(missing)} commands reported done but never ran"
+    return runs
+
+
+def check_leases(timeline: MotorTimeline, executed: list[ExecutedCommand],
+                 sent_ms: dict[tuple[int, int], float], end_ms: int) -> int:
+    """Every on-interval ends within lease + 50 ms of when the host sent its last PLAY."""
+    worst = -10**9
+    for interval in timeline.intervals():
+        stop = interval.end_ms if interval.end_ms is not None else end_ms
+        plays = [e for e in executed if isinstance(e.command, Play)
+                 and e.command.pairs[0].motor == interval.motor
+                 and interval.start_ms <= e.t_ms < stop]
+        assert plays, interval
+        last = plays[-1].command
+        assert isinstance(last, Play)
+        over = stop - (sent_ms[key(last)] + last.lease_ms)
+        worst = max(worst, int(over))
+        assert over <= 50, (interval, last)
+    return worst
+
+
+def test_10000_plays_through_1_percent_faults_run_exactly_once_or_fail() -> None:
+    wire: VirtualWire | None = None
+    emulator = JacketEmulator(DeviceConfig(), clock_ms=lambda: wire.clock_ms() if wire else 0.0)
+    link = HostLink(LinkTiming(ack_timeout_ms=20, tries=3))
+    wire = VirtualWire(link, emulator, faults=ONE_PERCENT, seed=7)
+    wire.boot_and_connect()
+    submitted: dict[tuple[int, int], bool] = {}
+    sent_ms: dict[tuple[int, int], float] = {}
+    for i in range(10_000):
+        play = unique_play(i)
+        ticket = wire.submit(play)
+        sent_ms[key(play)] = wire.t_ms
+        wire.run_until(lambda t=ticket: t in wire.results, 10_000)  # type: ignore[misc]
+        submitted[key(play)] = wire.results[ticket].ok
+        if i % 1000 == 999:
+            wire.run_for(700)  # idle past the watchdog: PINGs must keep the link
+    wire.run_for(1000)
+    outcomes = Counter(r.outcome for r in wire.results.values())
+    assert sum(outcomes.values()) == 10_000
+    assert set(outcomes) <= {Outcome.ACKED, Outcome.NO_ACK, Outcome.DISCONNECTED}
+    assert outcomes[Outcome.ACKED] >= 8_500  # 3 % of bytes damaged, 3 tries
+    faults = wire.to_device.counts
+    assert faults.dropped > 1000 and faults.corrupted > 1000 and faults.duplicated > 1000
+    check_exactly_once(submitted, emulator.executed)
+    check_leases(emulator.timeline, emulator.executed, sent_ms, wire.t_ms)
+    assert link.stats.retransmissions > 1000
+
+
+@pytest.mark.slow
+async def test_real_driver_through_faulty_port_runs_each_play_once_or_reports_it() -> None:
+    emulator = JacketEmulator(DeviceConfig())
+    emulator.start_ticker()
+    ports: list[FaultyPort] = []
+
+    def factory() -> FaultyPort:
+        port = FaultyPort(EmulatorPort(emulator, timeout=0.05), ONE_PERCENT, seed=len(ports))
+        ports.append(port)
+        return port
+
+    driver = JacketDriver(factory, url="faulty-emulator", timing=LinkTiming())
+    await driver.start()
+    submitted: dict[tuple[int, int], bool] = {}
+    sent_ms: dict[tuple[int, int], float] = {}
+    try:
+        for i in range(1000):
+            play = unique_play(i)
+            sent_ms[key(play)] = clock.now_ms() - 1  # the emulator's clock has 1 ms steps
+            result = await driver.play(play.pairs, play.lease_ms)
+            submitted[key(play)] = result.ok
+            assert result.ok or result.outcome in (Outcome.NO_ACK, Outcome.DISCONNECTED)
+    finally:
+        await driver.close()
+        await asyncio.sleep(0.3)
+        emulator.tick()
+        emulator.stop_ticker()
+    assert sum(submitted.values()) >= 850
+    check_exactly_once(submitted, emulator.executed)
+    # the driver's last STOP ends everything; the lease check covers the PLAYs before it
+    plays_only = [e for e in emulator.executed if isinstance(e.command, Play)]
+    timeline = MotorTimeline(emulator.config.motor_count)
+    timeline.extend([c for c in emulator.timeline.changes if c.cause.value != "boot"])
+    check_leases(timeline, plays_only, sent_ms, emulator.now_ms())
