@@ -239,6 +239,7 @@ class HostLink:
         self._hello_next_ms = 0.0
         self._hello_gap_ms = 0.0
         self._hello_deadline_ms = 0.0
+        self._ping_ms = self.timing.ping_interval_ms
 
     # -- the caller's side ------------------------------------------------------------------
 
@@ -329,7 +330,7 @@ class HostLink:
             return min(self._hello_next_ms, self._hello_deadline_ms)
         if self.state is not LinkState.READY:
             return None
-        times = [self._last_tx_ms + t.ping_interval_ms, self._last_rx_ms + t.silence_ms]
+        times = [self._last_tx_ms + self._ping_ms, self._last_rx_ms + t.silence_ms]
         if self._inflight is not None:
             times.append(self._inflight.last_sent_ms + t.ack_timeout_ms)
         elif self._queue or self._holds.dirty:
@@ -369,7 +370,7 @@ class HostLink:
                              detail=f"no ACK after {flight.tries} tries")
         if self._inflight is None:
             self._send_next(t_ms)
-        if t_ms - self._last_tx_ms >= t.ping_interval_ms:
+        if t_ms - self._last_tx_ms >= self._ping_ms:
             self._send(encode_frame(Ping(), self._request_seq()), t_ms)
 
     # -- bytes from the device --------------------------------------------------------------
@@ -412,6 +413,8 @@ class HostLink:
         if self.state is LinkState.HANDSHAKE:
             self.state = LinkState.READY
             self.hello = hello
+            # PING at most every third of the firmware's own watchdog time (PROTOCOL.md).
+            self._ping_ms = min(self.timing.ping_interval_ms, hello.link_watchdog_ms / 3)
             self.stats.handshakes += 1
             self._holds.on_device = frozenset()
             self._holds.dirty = bool(self._holds.holds)
