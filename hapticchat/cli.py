@@ -82,9 +82,68 @@ def _run_config_check(args: argparse.Namespace, config: Config) -> int:
     return 0
 
 
+# --- touchset: rendered test benches ----------------------------------------------------------
+
+
+def _add_touchset(subparsers: Subparsers) -> None:
+    group = _group(subparsers, "touchset", "render, check and view touchsets (evaluation data)")
+    render = _command(group, "render", "render a preset's touchset with the synthetic camera")
+    render.add_argument("preset", help="preset name in configs/touchsets/ or a YAML path")
+    render.add_argument("--out", type=Path, required=True, metavar="DIR",
+                        help="new folder for the touchset")
+    render.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    render.add_argument("--limit", type=int, default=None, metavar="N",
+                        help="render only the first N test frames")
+    render.set_defaults(run=_run_touchset_render, needs_config=False)
+    check = _command(group, "check", "validate a touchset and print its summary")
+    check.add_argument("dir", type=Path, help="touchset folder")
+    check.set_defaults(run=_run_touchset_check, needs_config=False)
+    sheet = _command(group, "sheet", "draw a contact sheet of a touchset with the truth marked")
+    sheet.add_argument("dir", type=Path, help="touchset folder")
+    sheet.add_argument("--out", type=Path, required=True, metavar="PNG", help="image to write")
+    sheet.add_argument("--count", type=int, default=24, help="frames on the sheet (default 24)")
+    sheet.set_defaults(run=_run_touchset_sheet, needs_config=False)
+
+
+def _run_touchset_render(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import touchset
+
+    print(touchset.render(args.preset, args.out, seed=args.seed, limit=args.limit))
+    return 0
+
+
+def _run_touchset_check(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import touchset
+
+    print(touchset.check(args.dir))
+    return 0
+
+
+def _run_touchset_sheet(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import touchset
+
+    print(touchset.sheet(args.dir, args.out, count=args.count))
+    return 0
+
+
 # --- bench: every benchmark adds its `_add_bench_X` to _BENCH --------------------------------
 
-_BENCH: tuple[Callable[[Subparsers], None], ...] = ()
+
+def _add_bench_render(subparsers: Subparsers) -> None:
+    bench = _command(subparsers, "render", "synthetic touch camera speed (frames/s, one core)")
+    bench.add_argument("--frames", type=int, default=40, help="frames to time (default 40)")
+    bench.add_argument("--preset", default="paper-desktop", help="scene preset to render")
+    bench.set_defaults(run=_run_bench_render, needs_config=False)
+
+
+def _run_bench_render(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.bench import render
+
+    print(render.run(args.preset, frames=args.frames))
+    return 0
+
+
+_BENCH: tuple[Callable[[Subparsers], None], ...] = (_add_bench_render,)
 
 
 def _add_bench(subparsers: Subparsers) -> None:
@@ -97,7 +156,7 @@ def _add_bench(subparsers: Subparsers) -> None:
 
 # --- front -------------------------------------------------------------------------------------
 
-_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config, _add_bench)
+_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config, _add_touchset, _add_bench)
 
 
 def build_parser() -> argparse.ArgumentParser:

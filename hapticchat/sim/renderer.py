@@ -26,7 +26,7 @@ from hapticchat.sim.touchset import TouchPoint
 
 __all__ = ["ImagePoint", "Render", "RenderTruth", "Renderer", "ScreenPointMm"]
 
-_SRGB_TO_LIN = srgb_to_linear(np.arange(256))
+_SRGB_TO_LIN = srgb_to_linear(np.arange(256)).reshape(1, 256)
 
 
 @dataclass(frozen=True)
@@ -86,6 +86,12 @@ class Renderer:
         self._mirror_w = (st.fresnel * (st.display_cover + 0.35 * st.bezel_cover)).astype(
             np.float32)
         self._lum = np.array([0.0722, 0.7152, 0.2126], np.float32)
+        # Rows where each mip level has weight: only those are sampled.
+        self._mip_rows = []
+        for k in range(MIP_LEVELS):
+            rows = np.nonzero(st.mip_weight[..., k].max(axis=1) > 0)[0]
+            self._mip_rows.append((int(rows.min()), int(rows.max()) + 1) if rows.size else (0, 0))
+        self._cache: dict[int, tuple[np.ndarray, ScreenLight]] = {}
 
     # --- public --------------------------------------------------------------------------
 
@@ -98,10 +104,10 @@ class Renderer:
         if disp.shape[:2] != (s.height_px, s.width_px):
             disp = cv2.resize(disp, (s.width_px, s.height_px), interpolation=cv2.INTER_AREA)
         linear = self.static.background.copy()
-        self._add_emission(linear, disp)
+        emitted, light = self._content(disp)
+        linear[self.static.row0:] += emitted
         mask = np.zeros(linear.shape[:2], bool)
         if finger is not None:
-            light = self._screen_light(disp)
             model = build_hand(finger)
             self._add_mirror(linear, finger, model, light)
             self._add_finger(linear, mask, finger, model, light)
@@ -126,30 +132,42 @@ class Renderer:
 
     # --- stages ------------------------------------------------------------------------
 
-    def _add_emission(self, linear: np.ndarray, disp: np.ndarray) -> None:
+    def _content(self, disp: np.ndarray) -> tuple[np.ndarray, ScreenLight]:
+        """Emission band and screen light of a displayed image, cached for repeated content."""
+        # A cheap fingerprint: touchsets show the same few backgrounds thousands of times.
+        key = hash((disp.shape, disp[::7, ::5].tobytes()))
+        hit = self._cache.get(key)
+        if hit is None:
+            hit = (self._emission(disp), self._screen_light(disp))
+            if len(self._cache) >= 8:
+                self._cache.pop(next(iter(self._cache)))
+            self._cache[key] = hit
+        return hit
+
+    def _emission(self, disp: np.ndarray) -> np.ndarray:
         st = self.static
-        levels = [disp]
-        for _ in range(MIP_LEVELS - 1):
-            levels.append(cv2.pyrDown(levels[-1]))
-        emitted = np.zeros((linear.shape[0] - st.row0, linear.shape[1], 3), np.float32)
-        for k, img in enumerate(levels):
-            w = st.mip_weight[..., k:k + 1]
-            if not w.any():
+        level = disp
+        emitted = np.zeros((*st.mip_weight.shape[:2], 3), np.float32)
+        for k in range(MIP_LEVELS):
+            if k:
+                level = cv2.pyrDown(level)
+            r0, r1 = self._mip_rows[k]
+            if r1 <= r0:
                 continue
-            sampled = cv2.remap(img, st.map_x[k], st.map_y[k], cv2.INTER_LINEAR,
-                                borderMode=cv2.BORDER_REPLICATE)
-            emitted += _SRGB_TO_LIN[sampled] * w
+            sampled = cv2.remap(level, st.map_x[k][r0:r1], st.map_y[k][r0:r1],
+                                cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            emitted[r0:r1] += cv2.LUT(sampled, _SRGB_TO_LIN) * st.mip_weight[r0:r1, :, k:k + 1]
         lum = emitted @ self._lum
         emitted += (lum[..., None] - emitted) * self._desat
         emitted *= self._gain
         emitted += self._glow
-        linear[st.row0:] += emitted
+        return emitted
 
     def _screen_light(self, disp: np.ndarray) -> ScreenLight:
         s = self.scene.screen
         h = max(4, round(64 * s.height_px / s.width_px))
         small = cv2.resize(disp, (64, h), interpolation=cv2.INTER_AREA)
-        return ScreenLight.from_displayed(_SRGB_TO_LIN[small], s.width_mm,
+        return ScreenLight.from_displayed(cv2.LUT(small, _SRGB_TO_LIN), s.width_mm,
                                           self.scene.screen_light * self.scene.lcd.peak)
 
     def _box(self, corners_mm: np.ndarray, row_min: int = 0) -> Box | None:

@@ -28,6 +28,21 @@ class Sensor:
         gain = np.asarray(spec.white_balance_bgr, np.float64) * spec.exposure
         self._gain = gain.astype(np.float32)
         self._motion = self._motion_kernel(spec.motion_blur_px, spec.motion_angle_deg)
+        self._pool: np.ndarray | None = None
+
+    def _noise(self, shape: tuple[int, ...], rng: np.random.Generator) -> np.ndarray:
+        """Unit-σ Gaussian noise (scaled to 8-bit σ): a window of a fixed pool at an offset
+        drawn from `rng`, drawing a fresh full frame of normals costs more than the rest."""
+        h, w = shape[0], shape[1] * shape[2]
+        if self._pool is None or self._pool.shape[0] < 2 * h:
+            pool = np.empty((2 * h, 2 * w), np.float32)
+            cv2.setRNGSeed(1234567)
+            _cv.randn(pool, 0.0, self.spec.noise_sigma / 255.0)
+            self._pool = pool
+        dy = int(rng.integers(0, h))
+        dx = int(rng.integers(0, w // shape[2])) * shape[2]
+        out: np.ndarray = self._pool[dy:dy + h, dx:dx + w].reshape(shape).copy()
+        return out
 
     @staticmethod
     def _motion_kernel(length_px: float, angle_deg: float) -> np.ndarray | None:
@@ -57,11 +72,8 @@ class Sensor:
         np.clip(img, 1e-5, 1.0, out=img)  # no zeros: pow(0) takes a slow path
         enc: np.ndarray = _cv.pow(img, 1.0 / spec.gamma)
         if spec.noise_sigma > 0:
-            # Read noise plus a shot-noise share growing with the signal (OpenCV's generator,
-            # seeded from `rng`, is several times faster than numpy's for a full frame).
-            cv2.setRNGSeed(int(rng.integers(0, 2**31 - 1)))
-            noise = np.empty_like(enc)
-            _cv.randn(noise.reshape(noise.shape[0], -1), 0.0, spec.noise_sigma / 255.0)
+            # Read noise plus a shot-noise share growing with the signal.
+            noise = self._noise(enc.shape, rng)
             sigma: np.ndarray = _cv.sqrt(enc)
             sigma *= 0.8
             sigma += 0.6

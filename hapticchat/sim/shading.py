@@ -70,50 +70,56 @@ class ScreenLight:
 def shade(scene: SceneSpec, finger: Finger, model: HandModel, p: np.ndarray, n: np.ndarray,
           view: np.ndarray, material: np.ndarray, light: ScreenLight) -> np.ndarray:
     """Linear BGR radiance (N, 3) of surface points `p` with normals `n`, seen along `view`."""
-    skin = srgb_to_linear(skin_bgr(finger.skin)).astype(np.float64)
-    albedo = np.broadcast_to(skin, p.shape).copy()
+    f32 = np.float32
+    p32, n = p.astype(f32), n.astype(f32)
+    skin = srgb_to_linear(skin_bgr(finger.skin))
+    albedo = np.empty(p.shape, f32)
+    albedo[:] = skin
     if model.nail:
         natural = 0.55 * skin + 0.45 * srgb_to_linear((200, 210, 236))
         polish = srgb_to_linear((40, 22, 178))
-        nail = polish if finger.nail == "red" else natural
-        albedo[material == MAT_NAIL] = nail
+        nail = material == MAT_NAIL
+        albedo[nail] = polish if finger.nail == "red" else natural
         # Joint creases on the back of the finger: thin darker bands.
+        back = np.clip(n @ model.dorsal.astype(f32), 0, 1)
+        dark = np.ones(p.shape[0], f32)
         for j in model.joints:
-            d = np.abs((p - j) @ model.tip_axis)
-            back = np.clip((n @ model.dorsal), 0, 1)
-            albedo *= (1.0 - 0.22 * np.exp(-(d / 1.6) ** 2) * back)[:, None]
+            d = (p32 - j.astype(f32)) @ model.tip_axis.astype(f32)
+            dark -= 0.22 * np.exp(-(d * (1 / 1.6)) ** 2) * back
+        albedo *= dark[:, None]
         if finger.touching:
             # The pressed pad blanches: paler and less red near the contact.
-            contact = np.array([finger.x_mm, finger.y_mm, 0.0])
-            k = np.exp(-(np.linalg.norm(p - contact, axis=1) / 5.0) ** 2) * 0.35
+            contact = np.array([finger.x_mm, finger.y_mm, 0.0], f32)
+            near = np.nonzero(np.abs(p32[:, 2]) < 12.0)[0]
+            dist2 = ((p32[near] - contact) ** 2).sum(axis=1)
+            k = np.exp(-dist2 * (1 / 25.0)) * 0.35
             pale = skin * 0.6 + srgb_to_linear((170, 200, 235)) * 0.4
-            albedo += (pale - albedo) * k[:, None]
+            albedo[near] += (pale - albedo[near]) * k[:, None]
     if finger.stylus is not None:
         albedo[material == MAT_STYLUS] = srgb_to_linear(finger.stylus.colour_bgr)
-    room = srgb_to_linear(scene.room_bgr).astype(np.float64)
+    room = srgb_to_linear(scene.room_bgr)
     amb = scene.ambient
-    sky = amb * room * (0.55 + 0.45 * np.clip(-n[:, 1], -1, 1))[:, None]
-    # Light bounced off the desk and the user's clothes onto surfaces facing down or the user.
-    bounce = amb * 0.35 * room * np.clip(0.5 + 0.5 * n[:, 1] + 0.3 * n[:, 2], 0, 1)[:, None]
+    ny, nz = n[:, 1], n[:, 2]
+    # Sky from above, bounce from the desk and the user's clothes, both dimmed near the glass.
+    occl = 0.55 + 0.45 * np.clip(p32[:, 2] * (1 / 12.0), 0, 1)
+    hemi = (0.55 + 0.45 * np.clip(-ny, -1, 1) + 0.35 * np.clip(0.5 + 0.5 * ny + 0.3 * nz, 0, 1)
+            ) * occl
     wrap = 0.35
-    ndl = n @ _KEY_DIR
-    key = amb * 1.1 * room * np.clip((ndl + wrap) / (1 + wrap), 0, 1)[:, None]
-    facing = np.clip((-n[:, 2] + 0.3) / 1.3, 0, 1)
-    screen = light.sample(p).astype(np.float64) * facing[:, None]
-    # Occlusion toward the glass: surfaces very close to it see less of the room.
-    occl = (0.55 + 0.45 * np.clip(p[:, 2] / 12.0, 0, 1))[:, None]
-    radiance = albedo * ((sky + bounce) * occl + key + screen)
-    half = _KEY_DIR + view
+    key = 1.1 * np.clip((n @ _KEY_DIR.astype(f32) + wrap) * (1 / (1 + wrap)), 0, 1)
+    facing = np.clip((-nz + 0.3) * (1 / 1.3), 0, 1)
+    screen = light.sample(p) * facing[:, None]
+    room_light = (amb * (hemi + key))[:, None] * room
+    radiance = albedo * (room_light + screen)
+    half = _KEY_DIR.astype(f32) + view.astype(f32)
     half /= np.linalg.norm(half, axis=1, keepdims=True)
     ndh = np.clip(np.einsum("ij,ij->i", n, half), 0, 1)
-    spec_k = np.full(p.shape[0], 0.03)
-    spec_e = np.full(p.shape[0], 18.0)
     glossy = (material == MAT_NAIL) | (material == MAT_STYLUS)
-    spec_k[glossy] = 0.35 if finger.nail == "red" else 0.18
-    spec_e[glossy] = 90.0
-    spec = spec_k * ndh ** spec_e * amb * 2.0
+    spec = 0.03 * ndh ** 18
+    if glossy.any():
+        spec[glossy] = (0.35 if finger.nail == "red" else 0.18) * ndh[glossy] ** 90
+    spec *= amb * 2.0
     # The screen mirrored in glossy surfaces facing it.
-    spec_screen = np.where(glossy, 0.08, 0.015) * facing
+    spec_screen = np.where(glossy, f32(0.08), f32(0.015)) * facing
     radiance += spec[:, None] * room + spec_screen[:, None] * screen
-    out: np.ndarray = radiance.astype(np.float32)
+    out: np.ndarray = radiance
     return out
