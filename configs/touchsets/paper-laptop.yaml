@@ -10,7 +10,7 @@ screen: {width_mm: 345.0, height_mm: 195.0, width_px: 1600, height_px: 900}
 camera: {width_px: 1280, height_px: 720, hfov_deg: 60.0, e_mm: 15.0, z_mm: 22.0,
          k1: -0.02, k2: 0.0, pitch_deg: 0.0, yaw_deg: 0.0, roll_deg: 0.0}
 # A thin bezel over the laptop's grey keyboard deck just below the screen.
-scene: {bezel_mm: 9.0, bezel_bottom_mm: 14.0, desk: grey, desk_drop_mm: 12.0,
+scene: {bezel_mm: 9.0, bezel_bottom_mm: 14.0, desk: keyboard, desk_drop_mm: 12.0,
         stand_width_mm: 0.0, ambient: 0.3, gloss: 0.6, screen_light: 0.9}
 sensor: {exposure: 1.5, noise_sigma: 2.5, defocus_px: 0.8, jpeg_quality: 85}
 backgrounds: [black, chat-1]

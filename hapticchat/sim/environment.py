@@ -62,6 +62,20 @@ def _desk_texture(kind: str, size: int = 1024) -> np.ndarray:
         t = np.clip(0.62 * grain ** 2 + 0.38 * fine, 0, 1)[..., None]
         light, dark = srgb_to_linear((96, 140, 186)), srgb_to_linear((48, 78, 118))
         tex = dark + (light - dark) * t
+    elif kind == "keyboard":
+        # A laptop's deck: brushed grey with rows of dark keys (19 mm pitch) from the hinge on.
+        base = srgb_to_linear((150, 150, 152))
+        brushed = _value_noise((size, size), (8, 500), rng) * 0.2 + 0.9
+        tex = base * brushed[..., None]
+        keys = np.zeros((size, size), np.uint8)
+        c = size // 2
+        for row in range(6):
+            z0 = c + 18 + row * 19
+            for col in range(-7, 8):
+                x0 = c + col * 19 - 8 + (row % 2) * 5
+                cv2.rectangle(keys, (x0, z0), (x0 + 15, z0 + 15), 255, -1, cv2.LINE_AA)
+        k = cv2.GaussianBlur(keys.astype(np.float32) / 255.0, (0, 0), 0.8)[..., None]
+        tex = tex * (1 - k) + srgb_to_linear((58, 58, 62)) * k
     else:
         base = srgb_to_linear((150, 150, 152) if kind == "grey" else (210, 214, 216))
         brushed = _value_noise((size, size), (8, 500), rng) * 0.25 + 0.87
@@ -96,7 +110,8 @@ def _environment(scene: SceneSpec, origin: np.ndarray, dirs: np.ndarray,
         ix = np.clip((xd - W / 2 + n / 2).astype(np.int32), 0, n - 1)
         iz = np.clip((zd + n / 2).astype(np.int32), 0, n - 1)
         # The monitor shades the desk near its foot from the ceiling light.
-        foot = np.exp(-((zd - 40.0) / 120.0) ** 2) * (np.abs(xd - W / 2) < W / 2 + 60)
+        side = np.clip((W / 2 + 80 - np.abs(xd - W / 2)) / 120.0, 0, 1)
+        foot = np.exp(-((zd - 40.0) / 120.0) ** 2) * side
         lit = amb * (0.8 - 0.3 * np.clip(np.abs(zd) / 600.0, 0, 1)) * (1 - 0.55 * foot)
         out[desk] = desk_tex[iz[desk], ix[desk]] * lit[desk, None]
         # The stand's neck, behind the screen plane.

@@ -146,12 +146,13 @@ def build_hand(f: Finger) -> HandModel:
     palm_c = knuckle + palm_axis * 42 * scale + palm_lat * 30 * scale - palm_dorsal * 6
     ellipsoids.append(Ellipsoid(palm_c, np.stack([palm_axis, palm_lat, palm_dorsal]),
                                 np.array([48.0, 42.0, 16.0]) * scale))
-    # Middle, ring and little fingers folded under the palm.
-    for k, (off, fr) in enumerate(((19.0, 1.05), (36.0, 1.0), (51.0, 0.88))):
-        base = knuckle + palm_lat * off * scale + palm_axis * (3.0 + 2 * k) - palm_dorsal * 2
-        mid = base - palm_axis * 18 * scale - palm_dorsal * 14 * scale
-        end = mid + palm_axis * 16 * scale - palm_dorsal * 14 * scale
-        capsules.append(Capsule(base, mid, r * fr * 1.1))
+    # Middle, ring and little fingers curled under the palm: the proximal phalanges drop
+    # almost straight down from the knuckles, the middle ones fold back under the palm.
+    for k, (off, fr) in enumerate(((19.0, 1.08), (36.0, 1.04), (51.0, 0.92))):
+        base = knuckle + palm_lat * off * scale + palm_axis * (4.0 + 3 * k) - palm_dorsal * 3
+        mid = base - palm_axis * 6 * scale - palm_dorsal * 22 * scale
+        end = mid + palm_axis * 20 * scale - palm_dorsal * 6 * scale
+        capsules.append(Capsule(base, mid, r * fr * 1.12))
         capsules.append(Capsule(mid, end, r * fr))
     # The thumb rests along the folded middle finger, on the index's side.
     t0 = knuckle + palm_axis * 55 * scale - palm_lat * 8 * scale - palm_dorsal * 12
@@ -278,11 +279,14 @@ def raycast(model: HandModel, origin_mm: np.ndarray, rays: np.ndarray,
                                                    1e-9)
         material[hits[local_sel]] = prim.material
     if model.nail and hits.size:
-        # The nail: the dorsal cap of the distal phalanx, from just behind the tip's front.
+        # The nail: an oval on the back of the distal phalanx, from just behind the tip's front
+        # to two thirds of the phalanx, about 70 % of the finger's width.
         rel = p_hit - model.tip_centre
-        along = rel @ model.tip_axis
-        up = (rel @ model.dorsal) / model.radius_mm
-        nail = (w_hit == 0) & (along > -0.35 * model.radius_mm) & (
-            along < 1.45 * model.radius_mm) & (up > 0.55)
+        r = model.radius_mm
+        along = (rel @ model.tip_axis) / r
+        up = (rel @ model.dorsal) / r
+        side = (rel @ np.cross(model.tip_axis, model.dorsal)) / r
+        oval = ((along - 0.6) / 0.95) ** 2 + (side / 0.68) ** 2
+        nail = (w_hit == 0) & (up > 0.2) & (oval < 1.0)
         material[hits[nail]] = MAT_NAIL
     return Hit(best_f, normal, material)

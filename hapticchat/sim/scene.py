@@ -125,7 +125,7 @@ class SceneSpec:
     bezel_mm: float = 16.0
     bezel_bottom_mm: float = 22.0
     bezel_bgr: BGR = (28, 27, 26)
-    desk: Literal["wood", "grey", "white"] = "wood"
+    desk: Literal["wood", "grey", "white", "keyboard"] = "wood"
     desk_drop_mm: float = 110.0
     stand_width_mm: float = 90.0
     ambient: float = 0.32
