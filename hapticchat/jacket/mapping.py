@@ -25,7 +25,15 @@ from hapticchat.errors import JacketError
 from hapticchat.paths import project_root
 from hapticchat.settings import JacketSettings
 
-__all__ = ["JacketLayout", "Motor", "MotorLevel", "WearerCaps", "load_layout", "render"]
+__all__ = [
+    "JacketLayout",
+    "Motor",
+    "MotorLevel",
+    "WearerCaps",
+    "load_layout",
+    "mirror_box",
+    "render",
+]
 
 Side = Literal["left", "right", "centre"]
 
@@ -130,12 +138,26 @@ def _parse_layout(data: Any) -> JacketLayout:
                         indices(data.get("face") or [], "face"), boxes)
 
 
+def mirror_box(layout: JacketLayout, box_id: int, u_in_box: float) -> tuple[int, float]:
+    """The box id and u of the same body place in the other view (mirrored <-> not)."""
+    if not 1 <= box_id <= layout.box_count:
+        return box_id, u_in_box
+    row, col = divmod(box_id - 1, layout.columns)
+    return 1 + row * layout.columns + (layout.columns - 1 - col), 1.0 - u_in_box
+
+
 def render(layout: JacketLayout, box_id: int, u_in_box: float, v_in_box: float,
-           intensity: float, *, smooth: bool) -> tuple[MotorLevel, ...]:
-    """Motor intensities for a touch at (u, v) in box `box_id` (strongest first)."""
+           intensity: float, *, smooth: bool, mirrored: bool = False) -> tuple[MotorLevel, ...]:
+    """Motor intensities for a touch at (u, v) in box `box_id` (strongest first).
+
+    Box ids and u count from the left of an unmirrored view (box 1 = the wearer's right
+    shoulder); `mirrored=True` takes them from a mirrored one.
+    """
     intensity = min(max(intensity, 0.0), 1.0)
     if intensity == 0.0 or not 0 <= box_id <= layout.box_count:
         return ()
+    if mirrored:
+        box_id, u_in_box = mirror_box(layout, box_id, u_in_box)
     if not smooth or box_id == 0:
         return tuple(MotorLevel(m, intensity) for m in layout.motors_for(box_id))
     col, row = divmod(box_id - 1, layout.columns)[::-1]

@@ -80,18 +80,20 @@ class JacketSession:
 
     def touch(self, box_id: int, phase: TouchPhase | str, u_in_box: float = 0.5,
               v_in_box: float = 0.5, intensity: float = 1.0, *,
-              touch_id: int = 0) -> TouchSent:
+              touch_id: int = 0, mirrored: bool = False) -> TouchSent:
         """A touch event on `box_id` at (u, v) in [0, 1] inside the box; never blocks.
 
         `down` and `move` hold the rendered motors (a move replaces the touch's motors),
         `up` releases them. Unknown boxes and zero intensity run nothing (and release).
+        Box ids as `hapticchat.body` numbers them on an unmirrored view (box 1 = the wearer's
+        right shoulder); `mirrored=True` if the toucher's ids came from a mirrored view.
         """
         phase = TouchPhase(phase)
         levels: dict[int, int] = {}
         lease_ms = self.caps.max_lease_ms
         if phase is not TouchPhase.UP:
             rendered = render(self.layout, box_id, u_in_box, v_in_box, intensity,
-                              smooth=self.smooth)
+                              smooth=self.smooth, mirrored=mirrored)
             levels, lease_ms = self.caps.apply(rendered, lease_ms)
         if self.driver is not None:
             if levels:

@@ -60,7 +60,7 @@ def test_cli_errors_are_one_line_with_exit_1() -> None:
 def test_cli_pulse_and_test_against_the_emulator() -> None:
     result = run("jacket", "pulse", "8", "--port", "emulator", "--intensity", "0.5", "--ms", "80")
     assert result.returncode == 0, result.stderr
-    assert result.stdout.startswith("box 8: lower-sternum (7) at 128 for 80 ms (PLAY seq 1: "
+    assert result.stdout.startswith("box 8: centre-chest (7) at 128 for 80 ms (PLAY seq 1: "
                                     "executed")
     result = run("jacket", "test", "--port", "emulator")
     assert result.returncode == 0 and "all 10 motors acknowledged" in result.stdout

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from firmware_protocol import Hello
 from hapticchat.errors import JacketError
-from hapticchat.jacket.mapping import MotorLevel, WearerCaps, load_layout, render
+from hapticchat.jacket.mapping import MotorLevel, WearerCaps, load_layout, mirror_box, render
 from hapticchat.paths import config_dir
 from hapticchat.settings import JacketSettings
 
@@ -38,7 +38,15 @@ def test_vest_boxes_run_the_motor_under_them_and_sides_are_the_wearers() -> None
     # Box 1 is the top-left box on screen: the remote person's right shoulder.
     assert VEST.motors[VEST.motors_for(1)[0]].side == "right"
     assert VEST.motors[VEST.motors_for(5)[0]].side == "left"
-    assert VEST.motors[VEST.motors_for(8)[0]].name == "lower-sternum"
+    assert VEST.motors[VEST.motors_for(8)[0]].name == "centre-chest"
+
+
+def test_a_mirrored_view_flips_columns_and_u_but_not_rows() -> None:
+    assert render(VEST, 1, 0.5, 0.5, 1.0, smooth=False, mirrored=True) == (MotorLevel(4, 1.0),)
+    assert render(VEST, 8, 0.5, 0.5, 1.0, smooth=False, mirrored=True) == (MotorLevel(7, 1.0),)
+    mirrored = render(VEST, 2, 0.25, 0.5, 1.0, smooth=True, mirrored=True)
+    assert {lv.motor for lv in mirrored} == {3, 4}  # box 4, u = 0.75: towards box 5
+    assert mirror_box(VEST, 0, 0.3) == (0, 0.3)
 
 
 def test_discrete_rendering_ignores_the_position() -> None:
