@@ -161,9 +161,9 @@ def bench(config: Config, port: str, count: int) -> str:
         link_ms, caller_ms, failed = asyncio.run(run())
     if not link_ms:
         raise JacketError(f"no command was acknowledged on {url}")
+    line = "in process, no serial timing" if port == "emulator" else f"{config.jacket.baud} baud"
     return "\n".join([
-        f"jacket round trip over {port} at {config.jacket.baud} baud, {count} PLAYs "
-        f"({failed} failed):",
+        f"jacket round trip over {port} ({line}), {count} PLAYs ({failed} failed):",
         f"  command -> ACK (driver):  {_stats(link_ms)}",
         f"  await play() (caller):    {_stats(caller_ms)}",
     ])
@@ -182,7 +182,7 @@ def _port_for_bench(port: str) -> Iterator[str]:
         return
     process = subprocess.Popen(
         [sys.executable, "-m", "hapticchat", "jacket", "emulate", "--quiet"],
-        cwd=project_root(), stdout=subprocess.PIPE, text=True)
+        cwd=project_root(), stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     try:
         assert process.stdout is not None
         line = process.stdout.readline()

@@ -91,3 +91,14 @@ def test_cli_emulate_serves_a_pty_that_info_can_open() -> None:
         if process.poll() is None:
             process.kill()
             process.wait()
+
+
+def test_bench_jacket_measures_round_trips_over_an_emulator_pty() -> None:
+    result = run("bench", "jacket", "--count", "60")
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.strip().splitlines()
+    assert lines[0] == ("jacket round trip over emulator-pty (115200 baud), 60 PLAYs "
+                        "(0 failed):")
+    # 18 bytes (PLAY + ACK) at 86.8 us each: no round trip can beat the line itself.
+    p50 = float(lines[1].split("p50 ")[1].split(" ms")[0])
+    assert p50 >= 1.5
