@@ -196,20 +196,20 @@ class JacketDriver:
 
     async def close(self) -> None:
         """Stop every motor (if connected), close the port and end the threads."""
-        if self._engine is None or self._closing:
-            return
-        if self.connected:
-            with contextlib.suppress(JacketError):
-                await asyncio.wait_for(self.stop(), 0.5)
-        self._inbox.put(("close",))
         engine = self._engine
-        await asyncio.get_running_loop().run_in_executor(None, engine.join, 2.0)
+        if engine is not None and not self._closing:
+            if self.connected:
+                with contextlib.suppress(JacketError):
+                    await asyncio.wait_for(self.stop(), 0.5)
+            self._inbox.put(("close",))
+        if engine is not None and engine.is_alive():
+            await asyncio.get_running_loop().run_in_executor(None, engine.join, 2.0)
         if self.emulator is not None and self.url == "emulator":
             self.emulator.stop_ticker()
 
     async def _command(self, command: Play | Stop) -> CommandResult:
         future = self._future()
-        self._inbox.put(("submit", command, future))
+        self._inbox.put(("submit", command, future, clock.now_ms()))
         result: CommandResult = await future
         return result
 
@@ -262,7 +262,7 @@ class JacketDriver:
             if item[1] == self._generation:
                 self._lost(f"port error: {item[2]}")
         elif kind == "submit":
-            self._futures[link.submit(item[1], now)] = item[2]
+            self._futures[link.submit(item[1], now, issued_ms=item[3])] = item[2]
         elif kind == "status":
             self._futures[link.request_status(now)] = item[1]
         elif kind == "hold":

@@ -71,6 +71,7 @@ class Outcome(enum.Enum):
     NO_ACK = "no_ack"  # every transmission went unanswered: executed at most once
     DISCONNECTED = "disconnected"  # never sent, or the link was lost while in flight
     SUPERSEDED = "superseded"  # given up on for a STOP of every motor
+    EXPIRED = "expired"  # its lease was over before it could be sent
 
 
 @dataclass(frozen=True)
@@ -113,6 +114,17 @@ class LinkTiming:
     hello_retry_ms: float = 100.0  # first HELLO request repeat; doubles up to hello_retry_max_ms
     hello_retry_max_ms: float = 800.0
     silence_ms: float = 1000.0  # no intact frame from the device for this long: link lost
+    #: A command is never retransmitted later than this after its first transmission
+    #: (default: the last retry's time + 5 ms, at least 45). With the lease shortened by the
+    #: time it waited before that, no motor runs past issue time + lease + 50 ms, however
+    #: late the driver's thread gets to run.
+    max_delay_ms: float | None = None
+
+    @property
+    def send_deadline_ms(self) -> float:
+        if self.max_delay_ms is not None:
+            return self.max_delay_ms
+        return max(45.0, (self.tries - 1) * self.ack_timeout_ms + 5.0)
 
 
 @dataclass
@@ -227,7 +239,7 @@ class HostLink:
         self._decoder = FrameDecoder(Direction.TO_HOST)
         self._out = bytearray()
         self._events: list[LinkEvent] = []
-        self._queue: deque[tuple[int, Command]] = deque()
+        self._queue: deque[tuple[int, Command, float]] = deque()
         self._inflight: _InFlight | None = None
         self._holds = _Holds()
         self._status_wait: dict[int, int] = {}  # request seq -> ticket
@@ -278,14 +290,18 @@ class HostLink:
         self._holds.dirty = bool(self._holds.holds)
         self._events.append(LinkLost(reason))
 
-    def submit(self, command: Command, t_ms: float) -> int:
-        """Queue a command; its `CommandDone` event carries the returned ticket."""
+    def submit(self, command: Command, t_ms: float, *, issued_ms: float | None = None) -> int:
+        """Queue a command; its `CommandDone` event carries the returned ticket.
+
+        `issued_ms` (default `t_ms`) is when the caller asked: a PLAY that waits in the queue
+        is sent with its lease shortened by the wait, so it still ends when the caller meant.
+        """
         ticket = self._ticket()
         if self.state is not LinkState.READY:
             self._done(ticket, CommandResult(command, Outcome.DISCONNECTED,
                                              detail="jacket not connected"))
         else:
-            self._queue.append((ticket, command))
+            self._queue.append((ticket, command, t_ms if issued_ms is None else issued_ms))
             self.poll(t_ms)
         return ticket
 
@@ -318,7 +334,7 @@ class HostLink:
             flight, self._inflight = self._inflight, None
             self._finish(flight, Outcome.SUPERSEDED, detail="stop of every motor")
         while self._queue:
-            ticket, command = self._queue.popleft()
+            ticket, command, _ = self._queue.popleft()
             self._done(ticket, CommandResult(command, Outcome.SUPERSEDED,
                                              detail="stop of every motor"))
         return self.submit(Stop(ALL_MOTORS), t_ms)
@@ -359,7 +375,11 @@ class HostLink:
             return
         flight = self._inflight
         if flight is not None and t_ms - flight.last_sent_ms >= t.ack_timeout_ms:
-            if flight.tries < t.tries:
+            if flight.tries < t.tries and t_ms - flight.first_sent_ms > t.send_deadline_ms:
+                self._inflight = None
+                self._finish(flight, Outcome.NO_ACK, detail=(
+                    f"no ACK after {flight.tries} tries; too late to send again"))
+            elif flight.tries < t.tries:
                 flight.tries += 1
                 flight.last_sent_ms = t_ms
                 self.stats.retransmissions += 1
@@ -430,8 +450,15 @@ class HostLink:
     # -- sending ----------------------------------------------------------------------------
 
     def _send_next(self, t_ms: float) -> None:
-        if self._queue:
-            ticket, command = self._queue.popleft()
+        while self._queue:
+            ticket, command, issued_ms = self._queue.popleft()
+            waited_ms = int(t_ms - issued_ms)
+            if isinstance(command, Play) and command.lease_ms > 0 and waited_ms > 0:
+                if waited_ms >= command.lease_ms:
+                    self._done(ticket, CommandResult(command, Outcome.EXPIRED, detail=(
+                        f"waited {waited_ms} ms, longer than its lease")))
+                    continue
+                command = Play(command.lease_ms - waited_ms, command.pairs)
             self._transmit(ticket, command, t_ms, None)
             return
         holds = self._holds
@@ -526,7 +553,7 @@ class HostLink:
             flight, self._inflight = self._inflight, None
             self._finish(flight, outcome, detail=detail)
         while self._queue:
-            ticket, command = self._queue.popleft()
+            ticket, command, _ = self._queue.popleft()
             self._done(ticket, CommandResult(command, outcome, detail=detail))
         self._status_wait.clear()
 

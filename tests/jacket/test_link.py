@@ -168,3 +168,26 @@ def test_unsolicited_hello_means_the_board_rebooted_and_holds_are_sent_again() -
     link.receive(device.boot(50), 51)
     assert any(isinstance(e, DeviceRebooted) for e in link.take_events())
     assert [m for _, m in sent(link.take_output())] == [Play(1000, (MotorIntensity(2, 10),))]
+
+
+def test_a_play_that_waited_is_sent_with_the_wait_taken_off_its_lease() -> None:
+    link, _ = ready()
+    link.submit(PLAY, 30, issued_ms=10)  # the caller asked 20 ms before the link got to it
+    assert [m for _, m in sent(link.take_output())] == [Play(80, PLAY.pairs)]
+    link.stop_all(31)
+    link.take_events()
+    link.submit(PLAY, 300, issued_ms=150)
+    (done,) = [e for e in results(link) if e.result.command == PLAY]
+    assert done.result.outcome is Outcome.EXPIRED
+
+
+def test_no_retransmission_later_than_45_ms_after_the_first_try() -> None:
+    link, _ = ready()
+    link.submit(PLAY, 10)
+    link.take_output()
+    link.poll(30)  # on time: second try
+    assert link.take_output()
+    link.poll(70)  # the thread ran late: a third try now could end the lease 60 ms late
+    assert not any(isinstance(m, Play) for _, m in sent(link.take_output()))
+    (done,) = results(link)
+    assert done.result.outcome is Outcome.NO_ACK and "too late" in done.result.detail
