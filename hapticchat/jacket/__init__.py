@@ -10,8 +10,10 @@ from __future__ import annotations
 from .driver import JacketDriver, JacketInfo, timing_from_settings
 from .emulator import ExecutedCommand, JacketEmulator, MotorTimeline, OnInterval
 from .link import CommandResult, HostLink, LinkState, LinkStats, LinkTiming, Outcome
+from .mapping import JacketLayout, Motor, MotorLevel, WearerCaps, load_layout, render
 from .pipe import EmulatorPort, FaultRates, FaultyPort
 from .ports import PortInfo, find_board, list_ports, open_serial
+from .session import JacketSession, TouchPhase, TouchSent
 
 __all__ = [
     "CommandResult",
@@ -23,15 +25,24 @@ __all__ = [
     "JacketDriver",
     "JacketEmulator",
     "JacketInfo",
+    "JacketLayout",
+    "JacketSession",
     "LinkState",
     "LinkStats",
     "LinkTiming",
+    "Motor",
+    "MotorLevel",
     "MotorTimeline",
     "OnInterval",
     "Outcome",
     "PortInfo",
+    "TouchPhase",
+    "TouchSent",
+    "WearerCaps",
     "find_board",
     "list_ports",
+    "load_layout",
     "open_serial",
+    "render",
     "timing_from_settings",
 ]

@@ -14,7 +14,7 @@ from collections.abc import AsyncIterator
 import pytest
 from jacket_targets import JacketTarget
 
-from firmware_protocol import AckStatus, MotorIntensity, NakCode
+from firmware_protocol import AckStatus, MotorIntensity, NakCode, Play
 from hapticchat.jacket import JacketDriver, Outcome
 from hapticchat.settings import JacketSettings
 
@@ -48,8 +48,12 @@ async def test_play_runs_the_motor_for_its_lease_then_it_stops_by_itself(
     await asyncio.sleep(0.3 - (time.monotonic() - started) + 0.08)
     assert await mask(driver) == 0
     if jacket_target.emulator is not None:
+        # the driver takes any time the command waited off its lease (here at most a few ms)
+        sent = result.command
+        assert isinstance(sent, Play) and 290 <= sent.lease_ms <= 300
         (interval,) = jacket_target.emulator.timeline.intervals(1)
-        assert interval.end_ms is not None and interval.end_ms - interval.start_ms == 300
+        assert interval.end_ms is not None
+        assert interval.end_ms - interval.start_ms == sent.lease_ms
         assert interval.max_intensity == 200
 
 
@@ -98,8 +102,8 @@ async def test_concurrent_callers_are_serialised_one_command_in_flight(
 
 async def test_hold_renews_the_lease_until_release(driver: JacketDriver,
                                                    jacket_target: JacketTarget) -> None:
-    driver.hold("touch", {4: 180}, 200)
-    for _ in range(8):  # 0.8 s = four leases: the motor must run the whole time
+    driver.hold("touch", {4: 180}, 300)
+    for _ in range(8):  # 0.8 s, past two leases: the motor must run the whole time
         await asyncio.sleep(0.1)
         assert await mask(driver) == 1 << 4
     driver.release("touch")

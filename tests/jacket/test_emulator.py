@@ -104,7 +104,9 @@ async def test_tcp_socket_url_reaches_the_emulator() -> None:
         await driver.close()
     finally:
         tcp.close()
-    assert emulator.executed[0].command == Play(120, (MotorIntensity(3, 77),))
+    ran = emulator.executed[0].command
+    assert isinstance(ran, Play) and ran.pairs == (MotorIntensity(3, 77),)
+    assert 115 <= ran.lease_ms <= 120  # less any ms the command waited in the driver
 
 
 async def test_watchdog_stops_motors_when_the_host_goes_silent() -> None:
