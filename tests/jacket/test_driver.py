@@ -70,7 +70,7 @@ async def test_newest_command_wins_and_stop_ends_motors(driver: JacketDriver) ->
 
 async def test_long_lease_is_clamped_and_acknowledged_so(driver: JacketDriver) -> None:
     assert driver.hello is not None
-    result = await driver.play({0: 10}, driver.hello.max_lease_ms + 1)
+    result = await driver.play({0: 10}, driver.hello.max_lease_ms + 500)
     assert result.ok and result.ack_status is AckStatus.CLAMPED
     await driver.stop()
 

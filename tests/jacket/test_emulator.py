@@ -5,7 +5,9 @@ from __future__ import annotations
 import asyncio
 import os
 import time
+from pathlib import Path
 
+import pytest
 import serial
 
 from firmware_protocol import (
@@ -125,3 +127,21 @@ async def test_watchdog_stops_motors_when_the_host_goes_silent() -> None:
         assert emulator.timeline.changes[-1].cause is ChangeCause.WATCHDOG
     finally:
         pty.close()
+
+
+# pyserial 3.5's spy:// handler never closes its log file (a ResourceWarning at collection).
+@pytest.mark.filterwarnings("ignore::ResourceWarning")
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+async def test_spy_url_logs_every_byte_of_the_session(tmp_path: Path) -> None:
+    emulator = JacketEmulator()
+    pty = PtyEmulator(emulator)
+    log = tmp_path / "spy.txt"
+    try:
+        driver = await JacketDriver.open(f"spy://{pty.path}?file={log}", JacketSettings())
+        assert (await driver.play({2: 33}, 100)).ok
+        await driver.close()
+    finally:
+        pty.close()
+    text = log.read_text()
+    # the flush byte and the HELLO request, as the driver sends them after opening
+    assert "TX   0000  00 05 11 " in text and " RX " in text
