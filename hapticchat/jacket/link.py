@@ -104,6 +104,17 @@ class _Holds:
     on_device: frozenset[int] = frozenset()
     dirty: bool = False
     renew_at_ms: float | None = None
+    # Host-side estimates per running motor (device times are later by at most the
+    # transmission delay): when it came on (for the on-time cap) and when its lease ends.
+    on_since_ms: dict[int, float] = field(default_factory=dict)
+    lease_end_ms: dict[int, float] = field(default_factory=dict)
+
+    def forget_device(self) -> None:
+        """The device runs nothing (lost link, reboot): set every hold again."""
+        self.on_device = frozenset()
+        self.on_since_ms.clear()
+        self.lease_end_ms.clear()
+        self.dirty = bool(self.holds)
 
     def desired(self) -> tuple[dict[int, int], int]:
         levels: dict[int, int] = {}
@@ -138,6 +149,7 @@ class HostLink:
         self._hello_gap_ms = 0.0
         self._hello_deadline_ms = 0.0
         self._ping_ms = self.timing.ping_interval_ms
+        self._max_on_ms = float("inf")
 
     # -- the caller's side ------------------------------------------------------------------
 
@@ -172,8 +184,7 @@ class HostLink:
             return
         self.state = LinkState.IDLE
         self._fail_all(Outcome.DISCONNECTED, reason)
-        self._holds.on_device = frozenset()
-        self._holds.dirty = bool(self._holds.holds)
+        self._holds.forget_device()
         self._events.append(LinkLost(reason))
 
     def submit(self, command: Command, t_ms: float, *, issued_ms: float | None = None) -> int:
@@ -321,16 +332,15 @@ class HostLink:
             self.hello = hello
             # PING at most every third of the firmware's own watchdog time (PROTOCOL.md).
             self._ping_ms = min(self.timing.ping_interval_ms, hello.link_watchdog_ms / 3)
+            self._max_on_ms = float(hello.max_on_ms)
             self.stats.handshakes += 1
-            self._holds.on_device = frozenset()
-            self._holds.dirty = bool(self._holds.holds)
+            self._holds.forget_device()
             self._events.append(Connected(hello))
         elif self.state is LinkState.READY and seq == 0:
             # The board reset by itself: it runs nothing and remembers no seq.
             self.hello = hello
             self.stats.reboots_seen += 1
-            self._holds.on_device = frozenset()
-            self._holds.dirty = bool(self._holds.holds)
+            self._holds.forget_device()
             self._events.append(DeviceRebooted(hello))
 
     # -- sending ----------------------------------------------------------------------------
@@ -352,18 +362,39 @@ class HostLink:
         renew = holds.renew_at_ms is not None and t_ms >= holds.renew_at_ms and bool(desired)
         if not (holds.dirty or renew):
             return
+        margin = self.timing.send_deadline_ms + 5.0
+        for motor in list(holds.on_device):  # ran out its lease (left to, at the on-time cap)
+            if t_ms >= holds.lease_end_ms.get(motor, float("inf")) + margin:
+                holds.on_device -= {motor}
+                holds.on_since_ms.pop(motor, None)
+                holds.lease_end_ms.pop(motor, None)
+        capped = self._over_on_time_cap(desired, lease_ms, t_ms, margin)
+        if capped:
+            fit = min(holds.on_since_ms[m] + self._max_on_ms - t_ms - margin for m in capped)
+            if fit >= margin:  # renew them all with the lease that still fits
+                lease_ms, capped = min(lease_ms, int(fit)), set()
         off = sorted(holds.on_device - desired.keys())
-        pairs = [MotorIntensity(m, v) for m, v in sorted(desired.items())]
+        pairs = [MotorIntensity(m, v) for m, v in sorted(desired.items()) if m not in capped]
         pairs += [MotorIntensity(m, 0) for m in off]
         if not pairs:
             holds.dirty = False
-            holds.renew_at_ms = None
+            # Nothing to send now: come back when the capped motors have run out.
+            holds.renew_at_ms = (min(holds.lease_end_ms.get(m, t_ms) for m in capped) + margin
+                                 if capped else None)
             return
         holds.dirty = len(pairs) > MAX_PAIRS  # the rest goes in the next PLAY
         pairs = pairs[:MAX_PAIRS]
         left_on = frozenset(p.motor for p in pairs if p.intensity > 0)
         left_on |= holds.on_device - {p.motor for p in pairs}
         self._transmit(_HOLD_TICKET, Play(lease_ms or 1, tuple(pairs)), t_ms, left_on)
+
+    def _over_on_time_cap(self, desired: dict[int, int], lease_ms: int, t_ms: float,
+                          margin: float) -> set[int]:
+        """Running motors a renewal with `lease_ms` would keep on past HELLO's `max_on_ms`
+        (the firmware refuses those: they must run out and come on again)."""
+        holds = self._holds
+        return {m for m in desired if m in holds.on_device and m in holds.on_since_ms
+                and t_ms + margin + lease_ms - holds.on_since_ms[m] > self._max_on_ms}
 
     def _transmit(self, ticket: int, command: Command, t_ms: float,
                   hold_motors: frozenset[int] | None) -> None:
@@ -412,11 +443,31 @@ class HostLink:
     def _hold_done(self, flight: _InFlight, result: CommandResult) -> None:
         holds = self._holds
         assert isinstance(flight.command, Play) and flight.hold_motors is not None
+        play, sent_ms = flight.command, flight.first_sent_ms
         if result.ok:
             self.stats.commands_ok += 1
+            for pair in play.pairs:
+                if pair.intensity == 0:
+                    holds.on_since_ms.pop(pair.motor, None)
+                    holds.lease_end_ms.pop(pair.motor, None)
+                    continue
+                if pair.motor not in holds.on_device:
+                    holds.on_since_ms[pair.motor] = sent_ms
+                holds.lease_end_ms[pair.motor] = sent_ms + play.lease_ms
             holds.on_device = flight.hold_motors
-            holds.renew_at_ms = (flight.first_sent_ms + flight.command.lease_ms / 2
-                                 if holds.holds else None)
+            renew_at = sent_ms + play.lease_ms / 2
+            waiting = holds.on_device - {p.motor for p in play.pairs}
+            if waiting:  # capped motors left to run out: re-on right after
+                margin = self.timing.send_deadline_ms + 5.0
+                renew_at = min(renew_at, *(holds.lease_end_ms.get(m, sent_ms) + margin
+                                           for m in waiting))
+            holds.renew_at_ms = renew_at if holds.holds else None
+            return
+        if result.outcome is Outcome.REFUSED and result.nak_code is NakCode.ON_TIME_LIMIT:
+            # The estimate of when a motor came on was early: try again shortly.
+            holds.renew_at_ms = sent_ms + (result.round_trip_ms or 0.0) + 10.0
+            holds.dirty = False
+            self.stats.on_time_refusals += 1
             return
         self.stats.commands_failed += 1
         self._events.append(HoldFailed(result))
@@ -424,7 +475,7 @@ class HostLink:
             holds.dirty = True  # unknown state: set it again with a new command
         elif result.outcome is Outcome.REFUSED:
             # Refused again if sent again now: wait for the next renewal time.
-            holds.renew_at_ms = flight.first_sent_ms + flight.command.lease_ms / 2
+            holds.renew_at_ms = sent_ms + play.lease_ms / 2
             holds.dirty = False
 
     def _done(self, ticket: int, result: CommandResult) -> None:

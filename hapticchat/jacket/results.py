@@ -114,6 +114,7 @@ class LinkStats:
     commands_failed: int = 0
     handshakes: int = 0
     reboots_seen: int = 0
+    on_time_refusals: int = 0
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 from firmware_protocol import (
     Ack,
     AckStatus,
@@ -18,6 +20,7 @@ from firmware_protocol import (
     Stop,
     encode_frame,
 )
+from hapticchat.jacket.emulator import JacketEmulator
 from hapticchat.jacket.link import (
     CommandDone,
     Connected,
@@ -29,6 +32,7 @@ from hapticchat.jacket.link import (
     LinkTiming,
     Outcome,
 )
+from hapticchat.jacket.virtual import VirtualWire
 
 PLAY = Play(100, (MotorIntensity(1, 99),))
 
@@ -191,3 +195,26 @@ def test_no_retransmission_later_than_45_ms_after_the_first_try() -> None:
     assert not any(isinstance(m, Play) for _, m in sent(link.take_output()))
     (done,) = results(link)
     assert done.result.outcome is Outcome.NO_ACK and "too late" in done.result.detail
+
+
+def test_a_hold_longer_than_the_on_time_cap_pauses_briefly_instead_of_being_refused() -> None:
+    wire: VirtualWire | None = None
+    config = DeviceConfig(max_lease_ms=500, max_on_ms=1500)
+    emulator = JacketEmulator(config, clock_ms=lambda: wire.clock_ms() if wire else 0.0)
+    link = HostLink(LinkTiming())
+    wire = VirtualWire(link, emulator)
+    wire.boot_and_connect()
+    start = wire.t_ms
+    link.hold("t", {5: 200}, 400, wire.t_ms)
+    wire.run_for(5000)
+    link.release("t", wire.t_ms)
+    wire.run_for(100)
+    intervals = emulator.timeline.intervals(5)
+    assert all(i.end_ms is not None and i.end_ms - i.start_ms <= 1500 for i in intervals)
+    gaps = [b.start_ms - (a.end_ms or 0) for a, b in itertools.pairwise(intervals)]
+    # 5 s of holding at a 1.5 s cap: runs of just under 1.5 s with a pause of about 50 ms
+    assert len(intervals) == 4 and all(1 <= gap <= 60 for gap in gaps), (intervals, gaps)
+    assert intervals[0].start_ms - start <= 5  # 1 ms latency each way + the bytes
+    assert all(i.end_ms is not None and i.end_ms - i.start_ms >= 1300 for i in intervals[:-1])
+    assert link.stats.on_time_refusals == 0 and link.stats.commands_failed == 0
+    assert not [e for e in wire.events if type(e).__name__ == "HoldFailed"]
