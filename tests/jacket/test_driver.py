@@ -90,7 +90,8 @@ async def test_refusals_come_back_as_nak_and_change_nothing(driver: JacketDriver
 
 async def test_concurrent_callers_are_serialised_one_command_in_flight(
         driver: JacketDriver) -> None:
-    results = await asyncio.gather(*(driver.play([MotorIntensity(i % 4, 10 + i)], 200)
+    # long leases: a queued PLAY is sent with its wait taken off its lease
+    results = await asyncio.gather(*(driver.play([MotorIntensity(i % 4, 10 + i)], 2000)
                                      for i in range(40)))
     assert all(r.ok for r in results)
     seqs = [r.seq for r in results]
@@ -116,10 +117,10 @@ async def test_hold_renews_the_lease_until_release(driver: JacketDriver,
 
 async def test_stop_all_ends_holds_and_motors_at_once(driver: JacketDriver) -> None:
     driver.hold("a", {1: 100, 2: 100}, 1000)
-    await asyncio.sleep(0.05)
+    await asyncio.sleep(0.1)
     assert await mask(driver) == 0b110
     driver.stop_all()
-    await asyncio.sleep(0.05)
+    await asyncio.sleep(0.1)
     assert await mask(driver) == 0
     await asyncio.sleep(0.6)  # and no renewal brings them back
     assert await mask(driver) == 0

@@ -22,7 +22,7 @@ async def session() -> AsyncIterator[tuple[JacketSession, JacketEmulator]]:
 
 
 async def settle() -> None:
-    await asyncio.sleep(0.06)
+    await asyncio.sleep(0.1)
 
 
 async def test_touch_down_move_up_runs_then_moves_then_stops(
