@@ -11,10 +11,12 @@ from pathlib import Path
 
 import pytest
 import serial
+import serial.tools.list_ports
+from serial.tools.list_ports_common import ListPortInfo
 
 from hapticchat.errors import JacketError
 from hapticchat.jacket import JacketDriver
-from hapticchat.jacket.ports import _translate, list_ports, open_serial
+from hapticchat.jacket.ports import _translate, find_board, list_ports, open_serial
 from hapticchat.settings import JacketSettings
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -102,3 +104,24 @@ def test_bench_jacket_measures_round_trips_over_an_emulator_pty() -> None:
     # 18 bytes (PLAY + ACK) at 86.8 us each: no round trip can beat the line itself.
     p50 = float(lines[1].split("p50 ")[1].split(" ms")[0])
     assert p50 >= 1.5
+
+
+def fake_port(device: str, vid: int | None, pid: int | None) -> ListPortInfo:
+    info = ListPortInfo(device, skip_link_detection=True)
+    info.vid, info.pid, info.description = vid, pid, "usb serial" if vid else "n/a"
+    return info
+
+
+def test_auto_picks_the_one_known_board_by_usb_id(monkeypatch: pytest.MonkeyPatch) -> None:
+    # No board is plugged into the test machine: the enumeration is the one thing faked.
+    ports = [fake_port("/dev/ttyS0", None, None), fake_port("/dev/ttyUSB3", 0x1A86, 0x7523)]
+    monkeypatch.setattr(serial.tools.list_ports, "comports", lambda: ports)
+    assert find_board() == "/dev/ttyUSB3"
+    assert list_ports()[0].board.startswith("CH340")
+    ports.append(fake_port("/dev/ttyACM0", 0x2341, 0x0043))
+    with pytest.raises(JacketError, match=r"several boards found .*ttyACM0.*ttyUSB3"):
+        find_board()
+    del ports[1:]
+    with pytest.raises(JacketError, match=r"no Arduino or USB-serial board found \(ports here: "
+                                          r"/dev/ttyS0\)"):
+        find_board()
