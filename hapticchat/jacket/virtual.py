@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import random
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from .emulator import JacketEmulator
@@ -107,28 +108,26 @@ class VirtualWire:
         self._flush()
         return ticket
 
-    def run_until(self, done: object, limit_ms: int) -> None:
+    def run_until(self, done: Callable[[], bool], limit_ms: int) -> None:
         """Advance time until `done()` is true; AssertionError after `limit_ms`."""
-        check = done if callable(done) else (lambda: False)
         end = self.t_ms + limit_ms
-        while not check():
+        while not done():
             if self.t_ms >= end:
-                if callable(done):
-                    raise AssertionError(f"not done after {limit_ms} virtual ms")
-                return
+                raise AssertionError(f"not done after {limit_ms} virtual ms")
             self.step(end)
 
     def run_for(self, span_ms: int) -> None:
-        self.run_until(None, span_ms)
+        """Advance time by `span_ms`, doing everything that falls due."""
+        end = self.t_ms + span_ms
+        while self.t_ms < end:
+            self.step(end)
 
     def step(self, limit_ms: int) -> None:
         candidates = [self.link.next_deadline_ms(), self.emulator.device.next_deadline_ms(),
                       self.to_device.next_ms(), self.to_host.next_ms()]
         times = [math.ceil(t) for t in candidates if t is not None]
-        self.t_ms = min(max(min(times, default=limit_ms), self.t_ms + 0), limit_ms)
-        if self.t_ms == self._last_step:
-            self.t_ms += 1  # a deadline in the past or this very ms: move on
-        self._last_step = self.t_ms
+        # A deadline in the past or at this very ms was handled by the last step: move on.
+        self.t_ms = min(max(min(times, default=limit_ms), self.t_ms + 1), limit_ms)
         t = self.t_ms
         incoming = self.to_device.due(t)
         if incoming:
@@ -140,8 +139,6 @@ class VirtualWire:
             self.link.receive(replies, t)
         self.link.poll(t)
         self._flush()
-
-    _last_step = -1
 
     def _flush(self) -> None:
         data = self.link.take_output()
