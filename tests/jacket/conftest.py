@@ -19,8 +19,11 @@ from jacket_targets import DEFAULT_TARGETS, TARGETS, JacketTarget
 
 def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
     if "jacket_target" in metafunc.fixturenames:
-        names = ["port"] if metafunc.config.getoption("--jacket-port") else DEFAULT_TARGETS
-        metafunc.parametrize("jacket_target", names, indirect=True)
+        if metafunc.config.getoption("--jacket-port"):
+            params = [pytest.param("port", marks=pytest.mark.hardware)]
+        else:
+            params = [pytest.param(name) for name in DEFAULT_TARGETS]
+        metafunc.parametrize("jacket_target", params, indirect=True)
 
 
 @pytest.fixture
