@@ -17,6 +17,11 @@
  *   {"t_us":1300,"event":"rx_end"}   {"t_us":1400,"event":"tx_end"}
  *   {"t_us":100000,"event":"time"}   every --heartbeat-ms of simulated time (default 20)
  *   {"t_us":..,"event":"behind","lag_us":25000}
+ *   {"t_us":..,"event":"sync","id":7}   answers a line "7" on stdin: every event before it is out
+ *   {"t_us":..,"event":"unplug"}  {"t_us":..,"event":"replug","pty":"/dev/pts/9"}
+ *                  (SIGUSR1 pulls the USB cable of a bus-powered board: the chip is reset and
+ *                  held, its pins go low and the pty hangs up; SIGUSR2 plugs it back: a new pty
+ *                  behind the --link path, a power-on reset, HELLO)
  *   {"t_us":..,"event":"exit","reason":"signal","max_lag_us":1200,"tx_dropped":0,
  *    "stack_peak_bytes":96}   (with --stack-from ADDR: the firmware paints free RAM from ADDR
  *                              with 0xC5 at boot; the peak is how deep the stack reached)
@@ -74,7 +79,8 @@ static size_t to_avr_head, to_avr_len;
 static uint8_t to_host[1 << 16];
 static size_t to_host_len;
 static unsigned long long to_host_dropped;
-static volatile sig_atomic_t stop_signal;
+static volatile sig_atomic_t stop_signal, unplug_request, replug_request;
+static const char *link_path; /* --link: a stable path to the current pty */
 static avr_io_read_t udr_read_orig;
 static void *udr_read_param;
 
@@ -180,6 +186,8 @@ static void pty_pump(void)
         avr_raise_irq(uart_in, byte);
     }
     if (to_host_len > 0) {
+        /* the log first: whatever the host reads from the pty, its events are already out */
+        fflush(events);
         ssize_t w = write(pty_master, to_host, to_host_len);
         if (w > 0) {
             memmove(to_host, to_host + w, to_host_len - (size_t)w);
@@ -191,7 +199,42 @@ static void pty_pump(void)
 /* The library's default sleep callback also sleeps in wall time; we throttle ourselves. */
 static void no_sleep(avr_t *a, avr_cycle_count_t how_long) { (void)a; (void)how_long; }
 
+/* Lines on stdin ask for a sync marker: the reader then knows it has seen every earlier event. */
+static void serve_sync(void)
+{
+    static char line[64];
+    static size_t len;
+    char c;
+    while (read(STDIN_FILENO, &c, 1) == 1) {
+        if (c != '\n') {
+            if (len < sizeof line - 1) line[len++] = c;
+            continue;
+        }
+        line[len] = 0;
+        fprintf(events, "{\"t_us\":%llu,\"event\":\"sync\",\"id\":%ld}\n", now_us(), strtol(line, NULL, 10));
+        fflush(events);
+        len = 0;
+    }
+}
+
 static void on_signal(int sig) { stop_signal = sig; }
+static void on_usr1(int sig) { (void)sig; unplug_request = 1; }
+static void on_usr2(int sig) { (void)sig; replug_request = 1; }
+
+static int point_link(void)
+{
+    if (!link_path) {
+        return 0;
+    }
+    char tmp[4096];
+    snprintf(tmp, sizeof tmp, "%s.new", link_path);
+    unlink(tmp);
+    if (symlink(pty_name, tmp) != 0 || rename(tmp, link_path) != 0) {
+        fprintf(stderr, "jacket_sim: cannot link %s to %s: %s\n", link_path, pty_name, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
 
 static unsigned long long wall_us(void)
 {
@@ -203,7 +246,8 @@ static unsigned long long wall_us(void)
 static void usage(void)
 {
     fprintf(stderr, "usage: jacket_sim [--events FILE] [--max-lag-ms N] [--mcusr HEX] "
-                    "[--duration-ms N] [--heartbeat-ms N] [--stack-from HEXADDR] firmware.elf\n");
+                    "[--duration-ms N] [--heartbeat-ms N] [--stack-from HEXADDR] [--link PATH] "
+                    "firmware.elf\n");
     exit(2);
 }
 
@@ -218,6 +262,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--max-lag-ms") && i + 1 < argc) max_lag_us = strtoull(argv[++i], NULL, 10) * 1000ull;
         else if (!strcmp(argv[i], "--duration-ms") && i + 1 < argc) duration_us = strtoull(argv[++i], NULL, 10) * 1000ull;
         else if (!strcmp(argv[i], "--heartbeat-ms") && i + 1 < argc) heartbeat_us = strtoull(argv[++i], NULL, 10) * 1000ull;
+        else if (!strcmp(argv[i], "--link") && i + 1 < argc) link_path = argv[++i];
         else if (!strcmp(argv[i], "--stack-from") && i + 1 < argc) stack_from = strtoul(argv[++i], NULL, 16) & 0xFFFFul;
         else if (!strcmp(argv[i], "--mcusr") && i + 1 < argc) mcusr = (unsigned)strtoul(argv[++i], NULL, 16);
         else if (argv[i][0] == '-') usage();
@@ -262,6 +307,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "jacket_sim: cannot create a pty: %s\n", strerror(errno));
         return 1;
     }
+    if (point_link() != 0) {
+        return 1;
+    }
     uint32_t uart_flags = 0; /* no stdio dump of the binary stream */
     avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &uart_flags);
     uart_flags &= ~(uint32_t)AVR_UART_FLAG_STDIO;
@@ -291,10 +339,15 @@ int main(int argc, char **argv)
     sa.sa_handler = on_signal;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    sa.sa_handler = on_usr1;
+    sigaction(SIGUSR1, &sa, NULL);
+    sa.sa_handler = on_usr2;
+    sigaction(SIGUSR2, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
+    fcntl(STDIN_FILENO, F_SETFL, fcntl(STDIN_FILENO, F_GETFL) | O_NONBLOCK);
 
-    fprintf(events, "{\"event\":\"start\",\"pty\":\"%s\",\"mcu\":\"%s\",\"f_cpu\":%u,\"elf\":\"%s\",\"motors\":[",
-            pty_name, fw.mmcu, fw.frequency, elf);
+    fprintf(events, "{\"event\":\"start\",\"pty\":\"%s\",\"link\":\"%s\",\"mcu\":\"%s\",\"f_cpu\":%u,\"elf\":\"%s\",\"motors\":[",
+            pty_name, link_path ? link_path : "", fw.mmcu, fw.frequency, elf);
     for (int i = 0; i < NPINS; i++) {
         fprintf(events, "%s{\"motor\":%d,\"pin\":\"P%c%d\"}", i ? "," : "", pins[i].motor, pins[i].port, pins[i].bit);
     }
@@ -305,10 +358,43 @@ int main(int argc, char **argv)
     const avr_cycle_count_t batch = avr->frequency / 10000; /* 100 us of simulated time */
     const unsigned long long t0_wall = wall_us();
     const avr_cycle_count_t c0 = avr->cycle;
+    int unplugged = 0;
     unsigned long long last_flush = 0, last_behind = 0, worst_lag = 0, next_beat = heartbeat_us;
     const char *reason = "signal";
     int state = cpu_Running;
     while (!stop_signal) {
+        if (unplug_request) {
+            unplug_request = 0;
+            if (!unplugged) {
+                unplugged = 1;
+                avr_reset(avr); /* bus power gone: the chip stops, its pins float (low) */
+                scan_pins();
+                close(pty_master);
+                close(pty_slave); /* the host's port hangs up */
+                to_avr_len = to_host_len = 0;
+                fprintf(events, "{\"t_us\":%llu,\"event\":\"unplug\"}\n", now_us());
+                fflush(events);
+            }
+        }
+        if (replug_request) {
+            replug_request = 0;
+            if (unplugged && pty_open() == 0 && point_link() == 0) {
+                /* the board was off meanwhile: move its clock on with the wall clock */
+                unsigned long long wall = wall_us() - t0_wall;
+                avr->cycle = c0 + wall * (avr->frequency / 1000000ull);
+                avr_reset(avr);
+                avr->data[ADDR_MCUSR] = 0x01; /* power-on */
+                unplugged = 0;
+                fprintf(events, "{\"t_us\":%llu,\"event\":\"replug\",\"pty\":\"%s\"}\n",
+                        now_us(), pty_name);
+                fflush(events);
+            }
+        }
+        if (unplugged) {
+            serve_sync();
+            usleep(1000);
+            continue;
+        }
         avr_cycle_count_t target = avr->cycle + batch;
         while (avr->cycle < target) {
             state = avr_run(avr);
@@ -320,6 +406,7 @@ int main(int argc, char **argv)
         }
         scan_pins(); /* catches a reset, which clears the port registers without a write */
         pty_pump();
+        serve_sync();
         unsigned long long sim = (avr->cycle - c0) * 1000000ull / avr->frequency;
         unsigned long long wall = wall_us() - t0_wall;
         if (heartbeat_us && sim >= next_beat) {

@@ -12,6 +12,9 @@ the simulation could not keep up with the wall clock. The process is stopped on 
 from __future__ import annotations
 
 import json
+import os
+import shutil
+import signal
 import subprocess
 import tempfile
 import threading
@@ -138,14 +141,23 @@ def high_fraction(events: Sequence[PinEvent], start_us: int, end_us: int) -> flo
 
 
 class SimulatedJacket:
-    """A running `jacket_sim` on one ELF: `port` is the pty to open at 115200 baud."""
+    """A running `jacket_sim` on one ELF: `port` is the pty to open at 115200 baud.
+
+    With `pluggable=True`, `port` is a stable link to the current pty and `unplug()` /
+    `replug()` pull and reinsert the USB cable of a bus-powered board (the chip loses power and
+    powers on again), so a driver's reconnect can be tested on the real firmware.
+    """
 
     def __init__(self, elf: Path, harness: Path | None = None, *, mcusr: int = 0x01,
-                 start_timeout_s: float = 10.0) -> None:
+                 pluggable: bool = False, start_timeout_s: float = 10.0) -> None:
         exe = harness or build_harness()
         if not Path(elf).is_file():
             raise SimulationError(f"firmware {elf} does not exist: build it with make")
         args = [str(exe), "--mcusr", f"{mcusr:x}"]
+        self._link_dir: str | None = None
+        if pluggable:
+            self._link_dir = tempfile.mkdtemp(prefix="jacket-sim-")
+            args += ["--link", os.path.join(self._link_dir, "tty")]
         heap_start = _symbol(Path(elf), "__heap_start")
         if heap_start is not None:  # the firmware paints free RAM from there: stack high-water
             args += ["--stack-from", f"{heap_start & 0xFFFF:x}"]
@@ -153,7 +165,7 @@ class SimulatedJacket:
         self._stderr = tempfile.TemporaryFile(mode="w+")  # noqa: SIM115 (closed in close())
         self._proc = subprocess.Popen(
             [*args, str(elf)],
-            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=self._stderr, text=True)
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr, text=True)
         assert self._proc.stdout is not None
         self._lock = threading.Condition()
         self.pin_events: list[PinEvent] = []
@@ -161,9 +173,12 @@ class SimulatedJacket:
         self.tx_end_us: list[int] = []
         self.behind: list[tuple[int, int]] = []
         self.exit_info: dict[str, Any] | None = None
+        self.plug_events: list[tuple[int, str]] = []  # (t_us, "unplug" | "replug")
+        self._sync_sent = 0
+        self._sync_seen = 0
         self.now_us = 0
         start = self._read_start(start_timeout_s)
-        self.port: str = start["pty"]
+        self.port: str = start["link"] or start["pty"]
         self.motor_pins: dict[int, str] = {m["motor"]: m["pin"] for m in start["motors"]}
         self._reader = threading.Thread(target=self._read_events, daemon=True)
         self._reader.start()
@@ -202,6 +217,10 @@ class SimulatedJacket:
                         self.tx_end_us.append(t_us)
                     elif kind == "behind":
                         self.behind.append((t_us, item["lag_us"]))
+                    elif kind == "sync":
+                        self._sync_seen = max(self._sync_seen, item["id"])
+                    elif kind in ("unplug", "replug"):
+                        self.plug_events.append((t_us, kind))
                     elif kind == "exit":
                         self.exit_info = item
                 self._lock.notify_all()
@@ -223,17 +242,34 @@ class SimulatedJacket:
                 self._lock.wait(min(left, 0.05))
 
     def wait_booted(self, timeout_s: float = 5.0) -> None:
-        """Wait until the firmware has sent its boot HELLO (plus 5 ms for it to reach the pty).
-        Bytes sent before the firmware enables its UART are lost, as on a real chip."""
-        self.wait_for(lambda: len(self.tx_end_us) >= 1, timeout_s, "the boot HELLO")
-        self.wait_sim_us(self.tx_end_us[0] + 5000, timeout_s)
+        """Wait until the firmware has sent its boot HELLO since the last (re)plug, plus 5 ms
+        for it to reach the pty. Bytes sent before the firmware enables its UART are lost, as
+        on a real chip."""
+        with self._lock:
+            since = self.plug_events[-1][0] if self.plug_events else -1
+        self.wait_for(lambda: any(t > since for t in self.tx_end_us), timeout_s, "the boot HELLO")
+        with self._lock:
+            first = min(t for t in self.tx_end_us if t > since)
+        self.wait_sim_us(first + 5000, timeout_s)
 
     def wait_sim_us(self, t_us: int, timeout_s: float = 10.0) -> None:
         """Wait until the simulation has run past simulated time t_us."""
         self.wait_for(lambda: self.now_us >= t_us, timeout_s, f"simulated time {t_us} us")
 
+    def sync(self, timeout_s: float = 5.0) -> None:
+        """Wait until every event the harness logged so far has been read here. The harness
+        writes its log before any byte reaches the pty, so after a sync nothing the host has
+        received is missing from the log."""
+        assert self._proc.stdin is not None
+        self._sync_sent += 1
+        wanted = self._sync_sent
+        self._proc.stdin.write(f"{wanted}\n")
+        self._proc.stdin.flush()
+        self.wait_for(lambda: self._sync_seen >= wanted, timeout_s, "the harness's sync marker")
+
     def rx_mark(self) -> int:
         """How many frame delimiters the firmware has read so far (take it before sending)."""
+        self.sync()
         with self._lock:
             return len(self.rx_end_us)
 
@@ -245,6 +281,23 @@ class SimulatedJacket:
         with self._lock:
             return self.rx_end_us[mark + count - 1]
 
+    def unplug(self, timeout_s: float = 5.0) -> None:
+        """Pull the cable: the chip loses power (pins low), the port hangs up."""
+        self._plug(signal.SIGUSR1, "unplug", timeout_s)
+
+    def replug(self, timeout_s: float = 5.0) -> None:
+        """Plug it back: a new pty behind `port`, a power-on reset, HELLO."""
+        self._plug(signal.SIGUSR2, "replug", timeout_s)
+
+    def _plug(self, sig: signal.Signals, kind: str, timeout_s: float) -> None:
+        if self._link_dir is None:
+            raise SimulationError("start the simulation with pluggable=True to pull its cable")
+        with self._lock:
+            count = sum(1 for _, k in self.plug_events if k == kind)
+        self._proc.send_signal(sig)
+        self.wait_for(lambda: sum(1 for _, k in self.plug_events if k == kind) > count,
+                      timeout_s, f"the {kind}")
+
     def stderr_text(self) -> str:
         """What the harness and libsimavr printed (diagnostics)."""
         self._stderr.seek(0)
@@ -254,6 +307,8 @@ class SimulatedJacket:
 
     def close(self) -> dict[str, Any] | None:
         """Stop the simulation; return its exit line (reason, max_lag_us, stack_peak_bytes)."""
+        if self._proc.stdin is not None:
+            self._proc.stdin.close()
         if self._proc.poll() is None:
             self._proc.terminate()
             try:
@@ -265,6 +320,9 @@ class SimulatedJacket:
         if self._proc.stdout is not None:
             self._proc.stdout.close()
         self._stderr.close()
+        if self._link_dir is not None:
+            shutil.rmtree(self._link_dir, ignore_errors=True)
+            self._link_dir = None
         return self.exit_info
 
     def __enter__(self) -> SimulatedJacket:

@@ -25,9 +25,9 @@ from firmware_protocol.sim import SimulatedJacket
 __all__ = ["SerialLink", "start_simulation"]
 
 
-def start_simulation(elf: Path, harness: Path) -> SimulatedJacket:
+def start_simulation(elf: Path, harness: Path, *, pluggable: bool = False) -> SimulatedJacket:
     """Start a simulation and let its boot HELLO go out before anyone opens the port."""
-    sim = SimulatedJacket(elf, harness)
+    sim = SimulatedJacket(elf, harness, pluggable=pluggable)
     try:
         sim.wait_booted()
     except Exception:

@@ -151,9 +151,8 @@ async def test_driver_play_switches_pins_with_the_duty(simavr_jacket: SimulatedJ
         mark = sim.rx_mark()
         result = await driver.play({2: 128}, 300)
         assert result.ok and result.ack_status == AckStatus.EXECUTED
-        # the PLAY's delimiter is the last one read before the ACK went out
-        sim.wait_for(lambda: bool(sim.tx_end_us) and sim.tx_end_us[-1] > sim.rx_end_us[-1], 2.0,
-                     "the ACK")
+        sim.sync()  # the ACK has arrived, so its events are logged: the PLAY's delimiter is
+        # the last one read before the ACK went out
         t_frame = max(t for t in sim.rx_end_us[mark:] if t <= sim.tx_end_us[-1])
         sim.wait_sim_us(t_frame + 320_000)
         events = [e for e in sim.events_for(2) if e.t_us >= t_frame]

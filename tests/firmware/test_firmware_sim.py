@@ -288,3 +288,30 @@ def test_port_can_be_closed_and_reopened(simavr_jacket: SimulatedJacket) -> None
             assert handshake(link, seq).motor_count == MOTORS
         finally:
             link.close()
+
+
+def test_pulled_cable_stops_the_board_and_replug_powers_it_on(
+        firmware_elf: Path, harness: Path) -> None:
+    with start_simulation(firmware_elf, harness, pluggable=True) as sim:
+        link = SerialLink(sim.port)
+        try:
+            handshake(link)
+            assert play(link, 1, 1500, {0: 255})[0].message == Ack(1, AckStatus.EXECUTED)
+            sim.wait_sim_us(sim.now_us + 50_000)
+            sim.unplug()  # a bus-powered Uno loses power with its USB cable
+        finally:
+            link.close()
+        t_unplug = sim.plug_events[-1][0]
+        [on, off] = sim.events_for(0)
+        assert on.level == 1 and off.level == 0 and 0 <= off.t_us - t_unplug <= 1000
+        sim.replug()
+        sim.wait_booted()
+        link = SerialLink(sim.port)  # the same path, a new pty behind it
+        try:
+            assert handshake(link).reset_cause == ResetCause.POWER_ON
+            reply, t_play = play(link, 1, 200, {0: 255}, sim)
+            assert reply.message == Ack(1, AckStatus.EXECUTED)  # nothing remembered: seq 1 is new
+            sim.wait_sim_us(t_play + 10_000)
+            assert sim.events_for(0)[-1].level == 1
+        finally:
+            link.close()

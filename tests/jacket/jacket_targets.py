@@ -55,8 +55,8 @@ def _simavr(config: pytest.Config) -> Iterator[JacketTarget]:
     require_tools("avr-gcc", "simavr", "make", "cc",
                   install="apt-get install gcc-avr avr-libc simavr libsimavr-dev libelf-dev "
                           "pkg-config make gcc")
-    with start_simulation(build_firmware(), build_harness()) as sim:
-        yield JacketTarget("simavr", sim.port)
+    with start_simulation(build_firmware(), build_harness(), pluggable=True) as sim:
+        yield JacketTarget("simavr", sim.port, unplug=sim.unplug, replug=sim.replug)
 
 
 TARGETS: dict[str, Callable[[pytest.Config], contextlib.AbstractContextManager[JacketTarget]]] = {
