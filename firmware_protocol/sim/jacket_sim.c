@@ -359,7 +359,8 @@ int main(int argc, char **argv)
     const unsigned long long t0_wall = wall_us();
     const avr_cycle_count_t c0 = avr->cycle;
     int unplugged = 0;
-    unsigned long long last_flush = 0, last_behind = 0, worst_lag = 0, next_beat = heartbeat_us;
+    unsigned long long last_flush = 0, worst_lag = 0, next_beat = heartbeat_us;
+    long long last_behind = -1000000; /* wall us of the last "behind" report */
     const char *reason = "signal";
     int state = cpu_Running;
     while (!stop_signal) {
@@ -420,10 +421,10 @@ int main(int argc, char **argv)
         } else {
             unsigned long long lag = wall > sim ? wall - sim : 0;
             if (lag > worst_lag) worst_lag = lag;
-            if (lag > max_lag_us && wall - last_behind > 1000000ull) {
+            if (lag > max_lag_us && (long long)wall - last_behind > 1000000) {
                 fprintf(events, "{\"t_us\":%llu,\"event\":\"behind\",\"lag_us\":%llu}\n", now_us(), lag);
                 fprintf(stderr, "jacket_sim: %llu ms behind real time\n", lag / 1000ull);
-                last_behind = wall;
+                last_behind = (long long)wall;
             }
             if (wall - last_flush > 5000) {
                 fflush(events);
