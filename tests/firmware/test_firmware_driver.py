@@ -76,7 +76,13 @@ async def backend(request: pytest.FixtureRequest) -> AsyncIterator[Backend]:
 
 
 async def open_driver(backend: Backend, **kwargs: Any) -> Any:
-    return await jacket.JacketDriver.open(backend.url, emulator=backend.emulator, **kwargs)
+    """The driver with a looser ACK timeout than the default 20 ms x 3: these tests are about
+    what the motors do, and a real-time simulation on a loaded machine can stall for 60 ms."""
+    from hapticchat.settings import JacketSettings
+
+    settings = JacketSettings(ack_timeout_ms=100)
+    return await jacket.JacketDriver.open(backend.url, settings, emulator=backend.emulator,
+                                          **kwargs)
 
 
 async def test_driver_gets_the_hello(backend: Backend) -> None:
@@ -109,12 +115,12 @@ async def test_play_runs_a_motor_for_its_lease(backend: Backend) -> None:
 async def test_hold_keeps_a_motor_running_across_leases(backend: Backend) -> None:
     driver = await open_driver(backend)
     try:
-        driver.hold("touch", {6: 255}, 150)  # renewed before each 150 ms lease ends
-        await asyncio.sleep(1.0)
+        driver.hold("touch", {6: 255}, 250)  # renewed before each 250 ms lease ends
+        await asyncio.sleep(1.2)
         driver.release("touch")
-        await asyncio.sleep(0.4)
+        await asyncio.sleep(0.5)
         [(start, end)] = backend.intervals(6)  # one run: the renewals left no gap
-        assert end is not None and 900 <= end - start <= 1000 + 150 + 100
+        assert end is not None and 1100 <= end - start <= 1200 + 250 + 100
     finally:
         await driver.close()
 
@@ -122,7 +128,7 @@ async def test_hold_keeps_a_motor_running_across_leases(backend: Backend) -> Non
 async def test_touch_on_a_box_runs_that_boxs_motors(backend: Backend) -> None:
     from hapticchat.settings import JacketSettings
 
-    settings = JacketSettings(port=backend.url, smooth_rendering=False)
+    settings = JacketSettings(port=backend.url, smooth_rendering=False, ack_timeout_ms=100)
     session = await jacket_session.JacketSession.open(settings, emulator=backend.emulator)
     try:
         sent = session.touch(3, "down", 0.5, 0.5, 0.6)
