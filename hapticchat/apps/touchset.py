@@ -34,9 +34,10 @@ class _Progress:
     def __init__(self, what: str, total: int) -> None:
         self.what, self.total, self.t0 = what, total, time.perf_counter()
         self.tty = sys.stderr.isatty()
+        self.every = max(1, total // 10)  # without a terminal: a line per tenth
 
     def step(self, done: int) -> None:
-        if not (self.tty or done == self.total or done % 50 == 0):
+        if not (self.tty or done == self.total or done % self.every == 0):
             return
         dt = time.perf_counter() - self.t0
         rate = done / dt if dt > 0 else 0.0
