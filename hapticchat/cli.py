@@ -133,13 +133,15 @@ def _add_bench_render(subparsers: Subparsers) -> None:
     bench = _command(subparsers, "render", "synthetic touch camera speed (frames/s, one core)")
     bench.add_argument("--frames", type=int, default=40, help="frames to time (default 40)")
     bench.add_argument("--preset", default="paper-desktop", help="scene preset to render")
+    bench.add_argument("--fresh", action="store_true",
+                       help="new screen content every frame (live video: no content cache)")
     bench.set_defaults(run=_run_bench_render, needs_config=False)
 
 
 def _run_bench_render(args: argparse.Namespace, config: Config) -> int:
     from hapticchat.bench import render
 
-    print(render.run(args.preset, frames=args.frames))
+    print(render.run(args.preset, frames=args.frames, fresh=args.fresh))
     return 0
 
 

@@ -3,7 +3,8 @@
 Renders a preset's scene at its camera resolution (1280×720 for the paper's presets) with
 OpenCV limited to one thread, cycling through touches, hovers and empty frames on black and
 photo content, and reports the median and mean time per frame; the one-off scene setup (ray and
-lookup caches) is timed separately.
+lookup caches) is timed separately. `--fresh` changes the displayed image every frame, as a live
+call's video does, which defeats the per-content emission cache touchsets benefit from.
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ from hapticchat.sim.renderer import Renderer
 __all__ = ["run"]
 
 
-def run(preset_name: str = "paper-desktop", *, frames: int = 40) -> str:
+def run(preset_name: str = "paper-desktop", *, frames: int = 40, fresh: bool = False) -> str:
+    """Time `frames` renders; `fresh` shows new content every frame (a live video: no cache)."""
     cv2.setNumThreads(1)
     preset = load_preset(preset_name)
     plan = plan_touchset(preset, 0)
@@ -36,12 +38,16 @@ def run(preset_name: str = "paper-desktop", *, frames: int = 40) -> str:
     times = []
     for k, f in enumerate(chosen):
         shown = load_background(f.displayed, preset.scene.screen)
+        if fresh:
+            shown = np.roll(shown, 7 * (k + 1), axis=1)
         t = time.perf_counter()
         renderer.render(shown, f.finger, np.random.default_rng(k))
         times.append(time.perf_counter() - t)
     cam = preset.scene.camera
     med = statistics.median(times)
     mean = statistics.fmean(times)
+    content = "new content every frame" if fresh else "touchset content (cached per image)"
     return (f"render {preset.name} at {cam.width_px}x{cam.height_px}, one OpenCV thread, "
+            f"{content}, "
             f"{len(times)} frames: median {med * 1000:.0f} ms ({1 / med:.1f} frames/s), "
             f"mean {mean * 1000:.0f} ms ({1 / mean:.1f} frames/s); scene setup {setup_s:.1f} s")

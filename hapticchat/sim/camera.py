@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import cv2
 import numpy as np
@@ -69,7 +70,7 @@ class CameraModel:
 
     # --- pose ------------------------------------------------------------------------------
 
-    @property
+    @cached_property
     def rotation(self) -> np.ndarray:
         """World → camera rotation (rows: camera x = image right, y = image down, z = axis)."""
         right = np.array([1.0, 0.0, 0.0])
