@@ -97,8 +97,12 @@ class Renderer:
 
     def render(self, displayed_bgr: np.ndarray, finger: Finger | None,
                rng: np.random.Generator, *, motion_blur_px: float | None = None,
-               keep_linear: bool = False) -> Render:
-        """One camera frame while the screen shows `displayed_bgr` (any size, stretched)."""
+               motion_angle_deg: float | None = None, keep_linear: bool = False) -> Render:
+        """One camera frame while the screen shows `displayed_bgr` (any size, stretched).
+
+        `motion_blur_px`/`motion_angle_deg` override the sensor's motion blur for this frame
+        (image-space streak length and direction, 0° = along +u).
+        """
         s = self.scene.screen
         disp = np.ascontiguousarray(displayed_bgr[..., :3])
         if disp.shape[:2] != (s.height_px, s.width_px):
@@ -111,7 +115,7 @@ class Renderer:
             model = build_hand(finger)
             self._add_mirror(linear, finger, model, light)
             self._add_finger(linear, mask, finger, model, light)
-        image = self.sensor.capture(linear, rng, motion_blur_px)
+        image = self.sensor.capture(linear, rng, motion_blur_px, motion_angle_deg)
         return Render(image, self.truth_for(finger, mask), linear if keep_linear else None)
 
     def truth_for(self, finger: Finger | None, mask: np.ndarray | None = None) -> RenderTruth:

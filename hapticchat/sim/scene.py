@@ -8,8 +8,9 @@ B, G, R order like every OpenCV image; the renderer converts them to linear ligh
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 from hapticchat.settings import ScreenSettings
 from hapticchat.sim.camera import CameraModel
@@ -136,6 +137,8 @@ class SceneSpec:
     sensor: SensorSpec = field(default_factory=SensorSpec)
 
     @classmethod
-    def default_for(cls, screen: ScreenSettings, **overrides: object) -> SceneSpec:
-        camera = overrides.pop("camera", None) or CameraModel.default_for(screen)
-        return cls(screen=screen, camera=camera, **overrides)  # type: ignore[arg-type]
+    def default_for(cls, screen: ScreenSettings, camera: CameraModel | None = None,
+                    **overrides: Any) -> SceneSpec:
+        """The default room around `screen`, with the default webcam unless `camera` is given."""
+        spec = cls(screen=screen, camera=camera or CameraModel.default_for(screen))
+        return dataclasses.replace(spec, **overrides) if overrides else spec

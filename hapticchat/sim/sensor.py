@@ -58,14 +58,19 @@ class Sensor:
         return out
 
     def capture(self, linear: np.ndarray, rng: np.random.Generator,
-                motion_blur_px: float | None = None) -> np.ndarray:
+                motion_blur_px: float | None = None,
+                motion_angle_deg: float | None = None) -> np.ndarray:
         """The 8-bit BGR frame for linear light `linear`; noise is drawn from `rng`."""
         spec = self.spec
         img = linear
         if spec.defocus_px > 0:
             img = cv2.GaussianBlur(img, (0, 0), spec.defocus_px)
-        kernel = self._motion if motion_blur_px is None else self._motion_kernel(
-            motion_blur_px, spec.motion_angle_deg)
+        if motion_blur_px is None and motion_angle_deg is None:
+            kernel = self._motion
+        else:
+            kernel = self._motion_kernel(
+                spec.motion_blur_px if motion_blur_px is None else motion_blur_px,
+                spec.motion_angle_deg if motion_angle_deg is None else motion_angle_deg)
         if kernel is not None:
             img = cv2.filter2D(img, -1, kernel)
         img = img * self._gain

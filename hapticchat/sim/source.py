@@ -29,7 +29,8 @@ class SyntheticTouchCamera:
 
     def __init__(self, scene: SceneSpec, script: Sequence[Finger | None], displayed: Displayed,
                  *, seed: int = 0, interval_ms: float = 1000.0 / 30.0, loop: bool = False,
-                 renderer: Renderer | None = None) -> None:
+                 renderer: Renderer | None = None, motion_blur: bool = False,
+                 shutter: float = 0.5) -> None:
         self.renderer = renderer or Renderer(scene)
         self._script = list(script)
         self._displayed = displayed
@@ -38,6 +39,11 @@ class SyntheticTouchCamera:
         self._loop = loop
         self._index = 0
         self._override: tuple[bool, Finger | None] = (False, None)
+        # Motion blur: the tip's image motion since the last frame times the shutter's share
+        # of the frame interval, streaked along that motion.
+        self._motion_blur = motion_blur
+        self._shutter = shutter
+        self._last_tip: tuple[float, float] | None = None
         self.last: Render | None = None
 
     def set_finger(self, finger: Finger | None) -> None:
@@ -61,7 +67,19 @@ class SyntheticTouchCamera:
         else:
             return None
         shown = self._displayed(i) if callable(self._displayed) else self._displayed
-        self.last = self.renderer.render(shown, finger, self._rng)
+        blur_px: float | None = None
+        angle: float | None = None
+        tip = None
+        if finger is not None:
+            tip = self.renderer.scene.camera.project_point(finger.x_mm, finger.y_mm,
+                                                           finger.hover_mm)
+        if self._motion_blur and tip is not None and self._last_tip is not None:
+            du, dv = tip[0] - self._last_tip[0], tip[1] - self._last_tip[1]
+            blur_px = math.hypot(du, dv) * self._shutter
+            angle = math.degrees(math.atan2(dv, du))
+        self._last_tip = tip
+        self.last = self.renderer.render(shown, finger, self._rng, motion_blur_px=blur_px,
+                                         motion_angle_deg=angle)
         self._index += 1
         return CapturedFrame(self.last.image, i * self._interval_ms, i)
 

@@ -15,6 +15,7 @@ from hapticchat.sim import (
     Renderer,
     SceneSpec,
     SensorSpec,
+    Stylus,
     SyntheticTouchCamera,
     tap_script,
 )
@@ -186,3 +187,48 @@ def test_synthetic_camera_plays_a_tap(renderer: Renderer) -> None:
         times.append(frame.t_ms)
     assert touches == [False, False, False, True, True, False, False]
     assert times[1] == pytest.approx(1000 / 30)
+
+
+def test_hover_has_no_touch_and_a_gap_above_the_glass(renderer: Renderer) -> None:
+    touching = renderer.render(black(), Finger(190.0, 220.0), np.random.default_rng(5)).truth
+    hovering = renderer.render(black(), Finger(190.0, 220.0, hover_mm=12.0),
+                               np.random.default_rng(5)).truth
+    assert hovering.touch_px is None and hovering.hover_mm == 12.0
+    assert hovering.tip_uv is not None and touching.tip_uv is not None
+    lowest = [np.flatnonzero(t.finger_mask[:, 640]).max() for t in (touching, hovering)]
+    # 12 mm above the glass at D = 240 mm: f·12/240 ≈ 55 px higher in the image.
+    assert lowest[0] - lowest[1] == pytest.approx(renderer.scene.camera.fy * 12 / 240, abs=3)
+
+
+def test_stylus_replaces_the_finger(renderer: Renderer) -> None:
+    pen = Finger(190.0, 220.0, stylus=Stylus(radius_mm=4.0, colour_bgr=(200, 40, 20)))
+    out = renderer.render(black(), pen, np.random.default_rng(6))
+    t = out.truth
+    assert t.touch_px is not None and t.tip_uv is not None
+    row = round(t.border_v)
+    finger = renderer.render(black(), dataclasses.replace(pen, stylus=None),
+                             np.random.default_rng(6)).truth
+
+    def width(mask: np.ndarray) -> int:
+        cols = np.flatnonzero(mask[row])
+        return int(cols.max() - cols.min() + 1)
+
+    # Same pose, half the radius: about half as wide where it crosses the border row.
+    assert width(t.finger_mask) / width(finger.finger_mask) == pytest.approx(0.5, abs=0.1)
+    b, _g, r = out.image[row + 3, round(t.tip_uv.u_px)].astype(int)
+    assert b > r + 20  # the pen's blue, not skin
+
+
+def test_motion_blur_follows_the_finger(renderer: Renderer) -> None:
+    script = [Finger(150.0 + 12.0 * k, 220.0) for k in range(3)]
+    moving = SyntheticTouchCamera(renderer.scene, script, black(), renderer=renderer,
+                                  motion_blur=True)
+    still = SyntheticTouchCamera(renderer.scene, script, black(), renderer=renderer)
+    sharp_edges = []
+    for source in (moving, still):
+        frames = [source.read() for _ in range(3)]
+        img = frames[-1].image.astype(float).mean(axis=2) if frames[-1] else None
+        assert img is not None
+        row = img[430]  # across the finger, above the border
+        sharp_edges.append(np.abs(np.diff(row)).max())
+    assert sharp_edges[0] < 0.7 * sharp_edges[1]
