@@ -154,10 +154,13 @@ def build_hand(f: Finger) -> HandModel:
         end = mid + palm_axis * 20 * scale - palm_dorsal * 6 * scale
         capsules.append(Capsule(base, mid, r * fr * 1.12))
         capsules.append(Capsule(mid, end, r * fr))
-    # The thumb rests along the folded middle finger, on the index's side.
-    t0 = knuckle + palm_axis * 55 * scale - palm_lat * 8 * scale - palm_dorsal * 12
-    t1 = knuckle + palm_axis * 14 * scale - palm_lat * 2 * scale - palm_dorsal * 20 * scale
+    # The thumb tucks under the index finger's base, on its own side.
+    t0 = knuckle + palm_axis * 42 * scale - palm_lat * 10 * scale - palm_dorsal * 12 * scale
+    t1 = knuckle + palm_axis * 6 * scale - palm_lat * 2 * scale - palm_dorsal * 20 * scale
     capsules.append(Capsule(t0, t1, r * 1.15))
+    # The wrist and forearm run on toward the user, out of the top of the image.
+    w0 = palm_c + palm_axis * 30 * scale - palm_dorsal * 2
+    capsules.append(Capsule(w0, w0 + palm_axis * 220 + palm_dorsal * -20, 26.0 * scale))
     return HandModel(tuple(capsules), tuple(ellipsoids), tip, axis, dorsal, tuple(joints), r,
                      nail=True)
 

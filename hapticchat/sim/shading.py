@@ -76,7 +76,7 @@ def shade(scene: SceneSpec, finger: Finger, model: HandModel, p: np.ndarray, n: 
     albedo = np.empty(p.shape, f32)
     albedo[:] = skin
     if model.nail:
-        natural = 0.55 * skin + 0.45 * srgb_to_linear((200, 210, 236))
+        natural = 0.72 * skin + 0.28 * srgb_to_linear((190, 200, 232))
         polish = srgb_to_linear((40, 22, 178))
         nail = material == MAT_NAIL
         albedo[nail] = polish if finger.nail == "red" else natural
