@@ -99,7 +99,7 @@ def shade(scene: SceneSpec, finger: Finger, model: HandModel, p: np.ndarray, n: 
     # stays put between frames of a still finger).
     px, py, pz = p32[:, 0], p32[:, 1], p32[:, 2]
     mottle = np.sin(0.9 * px + 1.7 * py - 0.4 * pz) * np.sin(1.3 * py - 0.8 * pz + 0.5 * px)
-    albedo *= (1.0 + 0.05 * mottle)[:, None]
+    albedo *= (1.0 + 0.03 * mottle)[:, None]
     if finger.stylus is not None:
         albedo[material == MAT_STYLUS] = srgb_to_linear(finger.stylus.colour_bgr)
     room = srgb_to_linear(scene.room_bgr)
