@@ -12,6 +12,7 @@ of the point under the tip, the bottom border's row at the touch column and the 
 
 from __future__ import annotations
 
+import zlib
 from dataclasses import dataclass, field
 
 import cv2
@@ -104,7 +105,12 @@ class Renderer:
         (image-space streak length and direction, 0° = along +u).
         """
         s = self.scene.screen
-        disp = np.ascontiguousarray(displayed_bgr[..., :3])
+        if displayed_bgr.dtype != np.uint8:
+            raise TypeError(f"displayed image must be 8-bit BGR, got {displayed_bgr.dtype}")
+        if displayed_bgr.ndim == 2:
+            disp = cv2.cvtColor(displayed_bgr, cv2.COLOR_GRAY2BGR)
+        else:
+            disp = np.ascontiguousarray(displayed_bgr[..., :3])
         if disp.shape[:2] != (s.height_px, s.width_px):
             disp = cv2.resize(disp, (s.width_px, s.height_px), interpolation=cv2.INTER_AREA)
         linear = self.static.background.copy()
@@ -138,8 +144,9 @@ class Renderer:
 
     def _content(self, disp: np.ndarray) -> tuple[np.ndarray, ScreenLight]:
         """Emission band and screen light of a displayed image, cached for repeated content."""
-        # A cheap fingerprint: touchsets show the same few backgrounds thousands of times.
-        key = hash((disp.shape, disp[::7, ::5].tobytes()))
+        # Touchsets show the same few backgrounds thousands of times; a CRC of every byte
+        # (a few ms) also tells apart live frames that differ by a small moving dot.
+        key = hash((disp.shape, zlib.crc32(disp.data)))
         hit = self._cache.get(key)
         if hit is None:
             hit = (self._emission(disp), self._screen_light(disp))

@@ -232,3 +232,16 @@ def test_motion_blur_follows_the_finger(renderer: Renderer) -> None:
         row = img[430]  # across the finger, above the border
         sharp_edges.append(np.abs(np.diff(row)).max())
     assert sharp_edges[0] < 0.7 * sharp_edges[1]
+
+
+def test_content_cache_sees_a_small_change(renderer: Renderer) -> None:
+    """A thin line on the screen must change the frame (the emission is cached per content)."""
+    shown = black()
+    a = renderer.render(shown, None, np.random.default_rng(7)).image
+    dotted = shown.copy()
+    dotted[500:504, 600:680] = 255  # 4 rows: between rows a sparse fingerprint would sample
+    b = renderer.render(dotted, None, np.random.default_rng(7)).image
+    assert np.abs(a.astype(int) - b.astype(int)).max() > 20
+    grey = renderer.render(np.full(shown.shape[:2], 128, np.uint8), None,
+                           np.random.default_rng(7)).image
+    assert grey.shape == a.shape and grey.mean() > a.mean()
