@@ -2,9 +2,10 @@
 
 Renders a preset's scene at its camera resolution (1280×720 for the paper's presets) with
 OpenCV limited to one thread, cycling through touches, hovers and empty frames on black and
-photo content, and reports the median and mean time per frame; the one-off scene setup (ray and
-lookup caches) is timed separately. `--fresh` changes the displayed image every frame, as a live
-call's video does, which defeats the per-content emission cache touchsets benefit from.
+photo content. Reports the median and mean wall time per frame and the median CPU time (on a
+shared machine wall time includes waiting for a core); the one-off scene setup (ray and lookup
+caches) is timed separately. `--fresh` changes the displayed image every frame, as a live call's
+video does, which defeats the per-content emission cache touchsets benefit from.
 """
 
 from __future__ import annotations
@@ -36,18 +37,24 @@ def run(preset_name: str = "paper-desktop", *, frames: int = 40, fresh: bool = F
     renderer.render(load_background(chosen[0].displayed, preset.scene.screen), chosen[0].finger,
                     np.random.default_rng(0))
     times = []
+    cpu = []
     for k, f in enumerate(chosen):
         shown = load_background(f.displayed, preset.scene.screen)
         if fresh:
             shown = np.roll(shown, 7 * (k + 1), axis=1)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         renderer.render(shown, f.finger, np.random.default_rng(k))
         times.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
     cam = preset.scene.camera
     med = statistics.median(times)
     mean = statistics.fmean(times)
+    # On a shared machine wall time includes waiting for a core; CPU time does not.
+    cpu_med = statistics.median(cpu)
     content = "new content every frame" if fresh else "touchset content (cached per image)"
     return (f"render {preset.name} at {cam.width_px}x{cam.height_px}, one OpenCV thread, "
             f"{content}, "
             f"{len(times)} frames: median {med * 1000:.0f} ms ({1 / med:.1f} frames/s), "
-            f"mean {mean * 1000:.0f} ms ({1 / mean:.1f} frames/s); scene setup {setup_s:.1f} s")
+            f"mean {mean * 1000:.0f} ms ({1 / mean:.1f} frames/s); CPU time median "
+            f"{cpu_med * 1000:.0f} ms ({1 / cpu_med:.1f} frames/s of one core); "
+            f"scene setup {setup_s:.1f} s")
