@@ -55,7 +55,7 @@ def desktop() -> None:
     picks.append(next(f for f in plan.frames if f.finger is None and f.displayed == "chat-2"))
     tiles = [tile(renderer, f.displayed, f.finger, label(f), i) for i, f in enumerate(picks)]
     write("renderer-desktop.png", contact_sheet(
-        tiles, columns=4, tile_width_px=256,
+        tiles, columns=4, tile_width_px=216,
         title="paper-desktop (1280x1024 px, 380x300 mm): green + = true touch point"))
 
 
@@ -76,7 +76,7 @@ def laptop() -> None:
     tiles.append(tile(renderer, "black", pen, "black stylus (blue pen)", 21))
     tiles.append(tile(renderer, "chat-1", None, "chat-1 empty", 22))
     write("renderer-laptop.png", contact_sheet(
-        tiles, columns=4, tile_width_px=256,
+        tiles, columns=4, tile_width_px=216,
         title="paper-laptop (1600x900 px, 345x195 mm): users 1-9, skin, width, nails, hands"))
 
 
@@ -92,7 +92,7 @@ def mirror_and_tint() -> None:
             what = "mirror finger" if shown == "black" else "tinted tip"
             tiles.append(tile(renderer, shown, f, f"{shown}, {skin}: {what}", 30, crop))
     write("renderer-mirror-tint.png", contact_sheet(
-        tiles, columns=3, tile_width_px=256,
+        tiles, columns=3, tile_width_px=216,
         title="Same touch on black (top) and white (bottom) content"))
 
 
