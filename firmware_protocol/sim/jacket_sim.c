@@ -200,12 +200,15 @@ static void pty_pump(void)
 static void no_sleep(avr_t *a, avr_cycle_count_t how_long) { (void)a; (void)how_long; }
 
 /* Lines on stdin ask for a sync marker: the reader then knows it has seen every earlier event. */
+static int exit_on_eof; /* --exit-on-eof: stdin closing means the controlling process is gone */
+
 static void serve_sync(void)
 {
     static char line[64];
     static size_t len;
     char c;
-    while (read(STDIN_FILENO, &c, 1) == 1) {
+    ssize_t r;
+    while ((r = read(STDIN_FILENO, &c, 1)) == 1) {
         if (c != '\n') {
             if (len < sizeof line - 1) line[len++] = c;
             continue;
@@ -214,6 +217,9 @@ static void serve_sync(void)
         fprintf(events, "{\"t_us\":%llu,\"event\":\"sync\",\"id\":%ld}\n", now_us(), strtol(line, NULL, 10));
         fflush(events);
         len = 0;
+    }
+    if (r == 0 && exit_on_eof) {
+        stop_signal = SIGTERM;
     }
 }
 
@@ -247,7 +253,7 @@ static void usage(void)
 {
     fprintf(stderr, "usage: jacket_sim [--events FILE] [--max-lag-ms N] [--mcusr HEX] "
                     "[--duration-ms N] [--heartbeat-ms N] [--stack-from HEXADDR] [--link PATH] "
-                    "firmware.elf\n");
+                    "[--exit-on-eof] firmware.elf\n");
     exit(2);
 }
 
@@ -263,6 +269,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--duration-ms") && i + 1 < argc) duration_us = strtoull(argv[++i], NULL, 10) * 1000ull;
         else if (!strcmp(argv[i], "--heartbeat-ms") && i + 1 < argc) heartbeat_us = strtoull(argv[++i], NULL, 10) * 1000ull;
         else if (!strcmp(argv[i], "--link") && i + 1 < argc) link_path = argv[++i];
+        else if (!strcmp(argv[i], "--exit-on-eof")) exit_on_eof = 1;
         else if (!strcmp(argv[i], "--stack-from") && i + 1 < argc) stack_from = strtoul(argv[++i], NULL, 16) & 0xFFFFul;
         else if (!strcmp(argv[i], "--mcusr") && i + 1 < argc) mcusr = (unsigned)strtoul(argv[++i], NULL, 16);
         else if (argv[i][0] == '-') usage();

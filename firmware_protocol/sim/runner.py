@@ -153,7 +153,8 @@ class SimulatedJacket:
         exe = harness or build_harness()
         if not Path(elf).is_file():
             raise SimulationError(f"firmware {elf} does not exist: build it with make")
-        args = [str(exe), "--mcusr", f"{mcusr:x}"]
+        # --exit-on-eof: if this process dies, its pipe closes and the simulation ends too
+        args = [str(exe), "--mcusr", f"{mcusr:x}", "--exit-on-eof"]
         self._link_dir: str | None = None
         if pluggable:
             self._link_dir = tempfile.mkdtemp(prefix="jacket-sim-")
