@@ -1,0 +1,1 @@
+"""Benchmarks: the paper's Table 1 accuracy report and the tracker's speed."""
