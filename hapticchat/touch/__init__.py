@@ -1,4 +1,4 @@
-"""Touch tracking: border detection, finger segmentation, the paper's geometry, calibration.
+"""Touch tracking: border, finger segmentation, geometry, calibration, tracker, events.
 
 Pure numpy/cv2: every function takes images and numbers and returns frozen dataclasses; nothing
 here opens a camera or a file.
@@ -13,6 +13,7 @@ from hapticchat.touch.calibration import (
     calibration_from_dict,
     calibration_to_dict,
 )
+from hapticchat.touch.events import OneEuroFilter, TouchEvent, TouchSample, TouchStateMachine
 from hapticchat.touch.finger import FingerObservation, find_finger
 from hapticchat.touch.tracker import Touch, TouchTracker
 
@@ -20,9 +21,13 @@ __all__ = [
     "Border",
     "Calibration",
     "FingerObservation",
+    "OneEuroFilter",
     "ReferenceCapture",
     "ReferenceObservation",
     "Touch",
+    "TouchEvent",
+    "TouchSample",
+    "TouchStateMachine",
     "TouchTracker",
     "calibrate",
     "calibration_from_dict",
