@@ -82,9 +82,83 @@ def _run_config_check(args: argparse.Namespace, config: Config) -> int:
     return 0
 
 
+# --- touch tracker: calibrate, track, bench accuracy/speed ------------------------------------
+
+
+def _add_calibrate(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "calibrate", "calibrate the touch camera from a touchset")
+    parser.add_argument("--touchset", type=Path, required=True, metavar="DIR",
+                        help="touchset folder with the triangle capture and the references")
+    parser.add_argument("--out", type=Path, required=True, metavar="FILE",
+                        help="calibration YAML to write")
+    parser.set_defaults(run=_run_calibrate)
+
+
+def _run_calibrate(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.tracking import calibrate_touchset
+
+    print(calibrate_touchset(config, args.touchset, args.out))
+    return 0
+
+
+def _add_track(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "track", "print one JSON line per located touch")
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--camera", type=int, metavar="N", help="webcam device index")
+    source.add_argument("--video", type=Path, metavar="FILE", help="video file")
+    source.add_argument("--touchset", type=Path, metavar="DIR", help="touchset folder")
+    parser.add_argument("--calib", type=Path, required=True, metavar="FILE",
+                        help="calibration YAML from `hapticchat calibrate`")
+    parser.set_defaults(run=_run_track)
+
+
+def _run_track(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.tracking import track
+
+    return track(config, calib=args.calib, camera=args.camera, video=args.video,
+                 touchset=args.touchset)
+
+
+def _add_bench_accuracy(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "accuracy", "the paper's Table 1 on a touchset")
+    parser.add_argument("touchset", type=Path, metavar="DIR", help="touchset folder")
+    parser.add_argument("--method", choices=("paper", "best"), default=None,
+                        help="tracker method (default: tracker.method)")
+    parser.add_argument("--no-continuity", action="store_true",
+                        help="switch the continuity filter off")
+    parser.add_argument("--no-shape", action="store_true", help="switch the shape filter off")
+    parser.add_argument("--json", type=Path, metavar="OUT", help="write the report as JSON")
+    parser.add_argument("--plot", type=Path, metavar="OUT.png",
+                        help="write Fig. 15-style boxplots")
+    parser.set_defaults(run=_run_bench_accuracy)
+
+
+def _run_bench_accuracy(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.tracking import bench_accuracy
+
+    return bench_accuracy(config, args.touchset, method=args.method,
+                          continuity=not args.no_continuity, shape=not args.no_shape,
+                          json_out=args.json, plot_out=args.plot)
+
+
+def _add_bench_speed(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "speed", "time the tracker's locate step on a touchset")
+    parser.add_argument("touchset", type=Path, metavar="DIR", help="touchset folder")
+    parser.add_argument("--method", choices=("paper", "best"), default=None,
+                        help="tracker method (default: tracker.method)")
+    parser.add_argument("--repeat", type=int, default=5, help="passes over the frames")
+    parser.set_defaults(run=_run_bench_speed)
+
+
+def _run_bench_speed(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.tracking import bench_speed
+
+    return bench_speed(config, args.touchset, method=args.method, repeat=max(args.repeat, 1))
+
+
 # --- bench: every benchmark adds its `_add_bench_X` to _BENCH --------------------------------
 
-_BENCH: tuple[Callable[[Subparsers], None], ...] = ()
+_BENCH: tuple[Callable[[Subparsers], None], ...] = (_add_bench_accuracy, _add_bench_speed)
 
 
 def _add_bench(subparsers: Subparsers) -> None:
@@ -97,7 +171,9 @@ def _add_bench(subparsers: Subparsers) -> None:
 
 # --- front -------------------------------------------------------------------------------------
 
-_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config, _add_bench)
+_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (
+    _add_config, _add_calibrate, _add_track, _add_bench,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -70,3 +70,35 @@ def finger_image(cam: Pinhole, u_px: float, tip_v_px: float, width_px: float,
         start = round(tip_v_px) + 1
         image[start: start + mirror_px, wide] = dim
     return image
+
+
+def write_touchset(directory: object, cam: Pinhole, touches: list[tuple[float, float]],
+                   empty: int = 2) -> None:
+    """A touchset/1 folder of this scene: triangle, the paper's two references, test frames."""
+    from pathlib import Path
+
+    from hapticchat.settings import ScreenSettings
+    from hapticchat.sim.touchset import CameraSize, TouchPoint, TouchsetWriter
+
+    screen = ScreenSettings(width_mm=cam.width_mm, height_mm=cam.height_mm)
+    writer = TouchsetWriter(Path(str(directory)), screen=screen,
+                            camera=CameraSize(cam.image_w, cam.image_h),
+                            source={"kind": "rendered", "generator": "tests/touch/scene.py"})
+    displayed = np.full((screen.height_px, screen.width_px, 3), 255, np.uint8)
+    writer.add_pattern("triangle", displayed, triangle_capture(cam))
+
+    def shot(x_px: float, y_px: float) -> np.ndarray:
+        x_mm, y_mm = x_px * screen.mm_per_px_x, y_px * screen.mm_per_px_y
+        width = 14.0 * cam.f_px / (y_mm + cam.e_mm)
+        return finger_image(cam, cam.u(x_mm, y_mm), round(cam.v(y_mm)), width)
+
+    h = screen.height_px
+    for x_px, y_px in ((640.0, h / 3), (640.0 + 101.0, 22 * h / 30)):
+        writer.add_reference(x_px, y_px, shot(x_px, y_px))
+    for x_px, y_px in touches:
+        writer.add_frame(shot(x_px, y_px), TouchPoint(x_px, y_px),
+                         group={"background": "black", "user": "0"})
+    for _ in range(empty):
+        writer.add_frame(finger_image(cam, 640.0, 0.0, 0.0), None,
+                         group={"background": "black", "user": "0"})
+    writer.close()

@@ -1,0 +1,190 @@
+"""The touch tracker's commands: `calibrate`, `track`, `bench accuracy`, `bench speed`.
+
+This is the I/O edge of `hapticchat.touch`: it reads touchsets, cameras and video files, writes
+and reads the calibration YAML, prints one JSON line per touch, and prints Table 1. Errors a user
+can cause (no such file, a camera that will not open, a calibration that does not fit) surface as
+one-line `HapticChatError`s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import statistics
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+import yaml
+
+from hapticchat.bench.accuracy import (
+    calibrate_from_touchset,
+    evaluate,
+    format_table,
+    make_tracker,
+    plot_boxplots,
+    report_to_json,
+)
+from hapticchat.errors import CalibrationError, HapticChatError
+from hapticchat.settings import Config, TrackerSettings
+from hapticchat.sim.touchset import read_touchset
+from hapticchat.sources import CaptureSource, apply_camera_controls
+from hapticchat.touch.calibration import Calibration, calibration_from_dict, calibration_to_dict
+from hapticchat.touch.tracker import Touch
+
+__all__ = [
+    "bench_accuracy",
+    "bench_speed",
+    "calibrate_touchset",
+    "load_calibration",
+    "save_calibration",
+    "track",
+    "tracker_settings",
+]
+
+
+def tracker_settings(config: Config, *, method: str | None = None, continuity: bool = True,
+                     shape: bool = True) -> TrackerSettings:
+    """The configured tracker settings with the command line's switches applied."""
+    settings = config.tracker
+    changes: dict[str, Any] = {}
+    if method is not None:
+        changes["method"] = method
+    if not continuity:
+        changes["continuity_filter"] = False
+    if not shape:
+        changes["shape_filter"] = False
+    return dataclasses.replace(settings, **changes)
+
+
+def save_calibration(calibration: Calibration, path: Path) -> None:
+    text = "# hapticchat touch calibration (`hapticchat calibrate`)\n" + yaml.safe_dump(
+        calibration_to_dict(calibration), sort_keys=False)
+    try:
+        path.write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise CalibrationError(f"{path}: cannot write ({exc.strerror})") from exc
+
+
+def load_calibration(path: Path) -> Calibration:
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise CalibrationError(
+            f"{path}: cannot read ({exc.strerror}); make one with `hapticchat calibrate`"
+        ) from exc
+    except yaml.YAMLError as exc:
+        raise CalibrationError(f"{path}: not valid YAML; make a new one with "
+                               "`hapticchat calibrate`") from exc
+    return calibration_from_dict(data, source=str(path))
+
+
+def calibrate_touchset(config: Config, directory: Path, out: Path) -> str:
+    """Calibrate from a touchset's captures and write the calibration YAML; a summary line."""
+    calibration = calibrate_from_touchset(read_touchset(directory), config.tracker)
+    save_calibration(calibration, out)
+    r1, r2 = calibration.references[:2]
+    return (f"{out}: border row {calibration.border_v_px:.1f} px, roll {calibration.roll_deg:.1f}°,"
+            f" references l = {r1.length_px:.0f} / {r2.length_px:.0f} px, "
+            f"d = {calibration.d_mm:.1f} mm, K = {calibration.k_px_mm:.0f} px·mm, "
+            f"midline u = {calibration.midline_u_px:.1f} px, EA₁ = {calibration.ea1_px:.0f}")
+
+
+def _touch_json(touch: Touch, frame: int | str) -> str:
+    obs = touch.observation
+    return json.dumps({
+        "frame": frame, "t_ms": round(touch.t_ms, 3),
+        "x_mm": round(touch.x_mm, 2), "y_mm": round(touch.y_mm, 2),
+        "x_px": round(touch.x_px, 1), "y_px": round(touch.y_px, 1),
+        "tip_u_px": obs.tip_u_px, "tip_v_px": obs.tip_v_px, "length_px": round(obs.length_px, 2),
+        "left_u_px": obs.left_u_px, "right_u_px": obs.right_u_px,
+        "confidence": round(touch.confidence, 3),
+    })
+
+
+def _touchset_frames(directory: Path) -> Iterator[tuple[str, np.ndarray, float]]:
+    touchset = read_touchset(directory)
+    for i, entry in enumerate(touchset.frames):
+        yield entry.image, touchset.load_image(entry.image), i * 1000.0 / 30.0
+
+
+def _capture_frames(source: CaptureSource) -> Iterator[tuple[int, np.ndarray, float]]:
+    while (frame := source.read()) is not None:
+        yield frame.index, frame.image, frame.t_ms
+
+
+def track(config: Config, *, calib: Path, camera: int | None = None, video: Path | None = None,
+          touchset: Path | None = None) -> int:
+    """Print one JSON line per located touch from a webcam, a video file or a touchset."""
+    calibration = load_calibration(calib)
+    tracker = make_tracker(calibration, config.tracker)
+    source: CaptureSource | None = None
+    frames: Iterator[tuple[Any, np.ndarray, float]]
+    if touchset is not None:
+        frames = _touchset_frames(touchset)
+    else:
+        if video is not None and not video.is_file():
+            raise HapticChatError(f"{video}: no such video file")
+        cam = config.touch_camera
+        source = CaptureSource(camera if camera is not None else str(video),
+                               width_px=cam.width_px, height_px=cam.height_px, fps=cam.fps)
+        if camera is not None:
+            refused = apply_camera_controls(source.capture, cam)
+            if refused:
+                print(f"camera {camera}: could not set {', '.join(refused)} (the backend "
+                      "refused; set them with the camera's own tool, e.g. v4l2-ctl)",
+                      file=sys.stderr)
+        frames = _capture_frames(source)
+    try:
+        for name, image, t_ms in frames:
+            touch = tracker.process(image, t_ms)
+            if touch is not None:
+                print(_touch_json(touch, name), flush=True)
+    finally:
+        if source is not None:
+            source.close()
+    return 0
+
+
+def bench_accuracy(config: Config, directory: Path, *, method: str | None, continuity: bool,
+                   shape: bool, json_out: Path | None, plot_out: Path | None) -> int:
+    """Print Table 1 for a touchset; optionally write the JSON document and the boxplots."""
+    settings = tracker_settings(config, method=method, continuity=continuity, shape=shape)
+    report = evaluate(directory, settings)
+    print(format_table(report))
+    if json_out is not None:
+        json_out.write_text(json.dumps(report_to_json(report), indent=1) + "\n",
+                            encoding="utf-8")
+    if plot_out is not None:
+        plot_boxplots(report, plot_out)
+    return 0
+
+
+def bench_speed(config: Config, directory: Path, *, method: str | None, repeat: int) -> int:
+    """Time the locate step on every frame of a touchset `repeat` times, one core."""
+    cv2.setNumThreads(1)
+    settings = tracker_settings(config, method=method)
+    touchset = read_touchset(directory)
+    tracker = make_tracker(calibrate_from_touchset(touchset, settings), settings)
+    images = [(e.touch is not None, touchset.load_image(e.image)) for e in touchset.frames]
+    if not images:
+        raise HapticChatError(f"{directory}: the touchset has no frames to time")
+    times: dict[bool, list[float]] = {True: [], False: []}
+    for _ in range(repeat):
+        for touched, image in images:
+            start = time.perf_counter()
+            tracker.process(image, 0.0)
+            times[touched].append((time.perf_counter() - start) * 1000.0)
+    size = f"{images[0][1].shape[1]}×{images[0][1].shape[0]}"
+    print(f"locate step, {size}, one core, {repeat}× {len(images)} frames:")
+    for label, values in (("all frames", times[True] + times[False]),
+                          ("touch frames", times[True]), ("no-touch frames", times[False])):
+        if values:
+            print(f"  {label:<16} median {statistics.median(values):.3f} ms  "
+                  f"p95 {float(np.percentile(values, 95)):.3f} ms  "
+                  f"max {max(values):.3f} ms  (n={len(values)})")
+    return 0
