@@ -97,3 +97,26 @@ def test_user_errors_are_one_line(touchset: Path, tmp_path: Path) -> None:
     assert result.returncode == 1 and "missing" in result.stderr
     result = run("calibrate", "--touchset", str(tmp_path), "--out", str(tmp_path / "c.yaml"))
     assert result.returncode == 1 and "touchset.json" in result.stderr
+
+
+def test_track_reads_a_video_file(touchset: Path, tmp_path: Path) -> None:
+    import cv2
+
+    ts = read_touchset(touchset)
+    video = tmp_path / "touches.avi"
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 30.0, (1280, 720))
+    assert writer.isOpened()
+    for entry in ts.frames:
+        writer.write(ts.load_image(entry.image))
+    writer.release()
+    calib = tmp_path / "calib.yaml"
+    assert run("calibrate", "--touchset", str(touchset), "--out", str(calib)).returncode == 0
+    result = run("track", "--video", str(video), "--calib", str(calib))
+    assert result.returncode == 0, result.stderr
+    lines = [json.loads(line) for line in result.stdout.splitlines()]
+    assert [line["frame"] for line in lines] == list(range(len(TOUCHES)))
+    for line, (x_px, y_px) in zip(lines, TOUCHES, strict=True):
+        assert abs(line["x_px"] - x_px) <= 3.0 / (380 / 1280)
+        assert abs(line["y_px"] - y_px) <= 3.0 / (300 / 1024)
+    missing = run("track", "--video", str(tmp_path / "no.avi"), "--calib", str(calib))
+    assert missing.returncode == 1 and "no such video file" in missing.stderr
