@@ -62,6 +62,11 @@ tracker:
   refine_window_px: 30
   # Border segments narrower than this are not a finger.
   min_finger_width_px: 8
+  # Border segments wider than this are not a finger (e.g. the dark screen edge to edge; ours).
+  max_finger_width_px: 240
+  # A finger must reach this many rows below the border, the first one the continuity test sees
+  # (rows 1-3 are colour-only): shorter is background matching at the border (ours).
+  min_finger_rows: 4
   # Continuity filter (§3.3.3): a row must sit on the previous one to count.
   continuity_filter: true
   # Share of a row's span that must lie directly below finger pixels of the previous row (paper: 2/3).

@@ -79,6 +79,8 @@ class TrackerSettings:
     fine_group_px: int = setting(3, lo=1, hi=50)
     refine_window_px: int = setting(30, lo=4, hi=200)
     min_finger_width_px: int = setting(8, lo=1, hi=500)
+    max_finger_width_px: int = setting(240, lo=2, hi=8000)
+    min_finger_rows: int = setting(4, lo=1, hi=100)
     continuity_filter: bool = True
     continuity_ratio: float = setting(2.0 / 3.0, lo=0.0, hi=1.0)
     colour_only_rows: int = setting(3, lo=0, hi=50)

@@ -7,7 +7,8 @@ paper:
    `coarse_group_px` points, take the two adjacent-group differences of largest magnitude as the
    initial edges, refine each in the `refine_window_px`-point interval around it with groups of
    `fine_group_px`; reject widths below `min_finger_width_px` (this also rejects the case of
-   both initial edges lying on one edge that straddles a group boundary).
+   both initial edges lying on one edge that straddles a group boundary) and, our addition, above
+   `max_finger_width_px` (the dark screen seen edge to edge on an empty scene).
 2. (§3.3.2) the colour standard is the mean colour of the central half of the finger on the
    border; a pixel between the edges qualifies when its R, G, B and hue are within the
    thresholds of the standard (hue on OpenCV's 0–179 circle).
@@ -18,6 +19,8 @@ paper:
    above ends the finger (mirror finger, background of finger colour). A row with no qualified
    pixel always ends it.
 4. The touch point is the midpoint of the lowest counted row; `l` is its distance to the border.
+   Our addition: fewer than `min_finger_rows` counted rows is no finger (background that matches
+   the colour standard for a row or three below the border).
 """
 
 from __future__ import annotations
@@ -82,7 +85,7 @@ def finger_edges(red_row: np.ndarray, settings: TrackerSettings) -> tuple[int, i
         (fine,) = _largest_steps(window, settings.fine_group_px, 1)
         refined.append(lo + (fine + 1) * settings.fine_group_px)
     left, right = sorted(refined)
-    if right - left < settings.min_finger_width_px:
+    if not settings.min_finger_width_px <= right - left <= settings.max_finger_width_px:
         return None
     return left, right
 
@@ -155,7 +158,7 @@ def _follow(mask: np.ndarray, border: int, border_v_px: float, left: int, right:
         stopped[grown & ~ends] = 3
         ends |= grown
     stop = int(np.argmax(ends)) if ends.any() else rows
-    if stop == 0:
+    if stop < settings.min_finger_rows:
         return None
     tip = stop - 1
     tip_v = border + 1 + tip
