@@ -64,6 +64,10 @@ def detect_border(image: np.ndarray, *, min_length_px: float = 40.0) -> Border:
     # Image v grows downward: the left edge falls to the left (dy < 0 going right).
     left = _edge_line(segments, length, steep & (angle < 0))
     right = _edge_line(segments, length, steep & (angle > 0))
+    if left is not None:
+        left = _subpixel(grey, left, segments[steep & (angle < 0)])
+    if right is not None:
+        right = _subpixel(grey, right, segments[steep & (angle > 0)])
     if left is None or right is None:
         missing = "left" if left is None else "right"
         raise CalibrationError(
@@ -109,6 +113,45 @@ def _edge_line(segments: np.ndarray, length: np.ndarray,
     chosen = segments[keep][distance <= _COLLINEAR_PX].reshape(-1, 2).astype(np.float32)
     vx, vy, x0, y0 = cv2.fitLine(chosen, cv2.DIST_L2, 0, 0.01, 0.01).ravel()
     return np.array([x0, y0, vx, vy], dtype=np.float64)
+
+
+def _subpixel(grey: np.ndarray, line: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """The line refitted through sub-pixel edge positions (Canny's pixels sit half a pixel off).
+
+    Along every column the line spans, the steepest vertical grey step within ±4 rows of the line
+    is located to a fraction of a pixel (parabola through the step and its neighbours).
+    """
+    x0, y0, vx, vy = line
+    if abs(vx) < 0.5:                       # steep line: keep Hough's fit
+        return line
+    ends = segments.reshape(-1, 2)
+    lo, hi = int(max(ends[:, 0].min(), 0)), int(min(ends[:, 0].max(), grey.shape[1] - 1))
+    u = np.arange(lo, hi + 1)
+    centre = np.rint(y0 + (u - x0) * vy / vx).astype(np.int64)
+    offsets = np.arange(-4, 5)
+    rows = centre[:, None] + offsets[None, :]
+    ok = (rows[:, 0] >= 0) & (rows[:, -1] < grey.shape[0])
+    if ok.sum() < 10:
+        return line
+    u, rows = u[ok], rows[ok]
+    profile = grey[rows, u[:, None]].astype(np.float64)
+    step = np.abs(np.diff(profile, axis=1))           # step k lies between rows k and k + 1
+    k = np.clip(np.argmax(step, axis=1), 1, step.shape[1] - 2)
+    idx = np.arange(k.size)
+    a, b, c = step[idx, k - 1], step[idx, k], step[idx, k + 1]
+    denom = a - 2 * b + c
+    frac = np.where(np.abs(denom) > 1e-9, 0.5 * (a - c) / denom, 0.0)
+    v = rows[idx, k] + 0.5 + np.clip(frac, -0.5, 0.5)
+    strong = b > 0.5 * np.median(b)
+    if strong.sum() < 10:
+        return line
+    slope, intercept = np.polyfit(u[strong], v[strong], 1)
+    residual = np.abs(v - (slope * u + intercept))
+    keep = strong & (residual <= 1.0)
+    if keep.sum() >= 10:
+        slope, intercept = np.polyfit(u[keep], v[keep], 1)
+    norm = float(np.hypot(1.0, slope))
+    return np.array([float(u[0]), slope * u[0] + intercept, 1.0 / norm, slope / norm])
 
 
 def _intersect(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:

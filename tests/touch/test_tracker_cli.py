@@ -18,7 +18,7 @@ from touch.scene import Pinhole, write_touchset
 
 ROOT = Path(__file__).resolve().parents[2]
 CAM = Pinhole()
-TOUCHES = [(640.0, 600.0), (400.0, 800.0), (900.0, 700.0), (560.0, 950.0), (700.0, 450.0)]
+TOUCHES = [(640.0, 600.0), (400.0, 800.0), (900.0, 700.0), (560.0, 900.0), (700.0, 450.0)]
 
 
 def run(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess[str]:
