@@ -36,6 +36,7 @@ __all__ = ["FingerObservation", "find_finger", "finger_edges"]
 
 _KERNEL = np.ones((3, 3), np.uint8)
 _BAND_PX = 2  # rows above and below the border row that the morphology needs
+_PROBE_ROWS = 12
 
 
 @dataclass(frozen=True)
@@ -116,17 +117,30 @@ def find_finger(image: np.ndarray, border_v_px: float,
     standard_hue = float(cv2.cvtColor(standard_bgr.reshape(1, 1, 3).astype(np.uint8),
                                       cv2.COLOR_BGR2HSV)[0, 0, 0])
 
-    # Rows below the border between the edges (one row of context above for the morphology).
-    region = _clean(image[border: height, left: right])[1:]
-    if region.shape[0] == 0:
-        return None
-    hue = cv2.cvtColor(region, cv2.COLOR_BGR2HSV)[:, :, 0]
-    diff = np.abs(region.astype(np.int16) - standard_bgr.round().astype(np.int16))
-    mask = ((diff[:, :, 2] <= settings.red_threshold)
-            & (diff[:, :, 1] <= settings.green_threshold)
-            & (diff[:, :, 0] <= settings.blue_threshold)
-            & (_hue_distance(hue, standard_hue) <= settings.hue_threshold))
-    return _follow(mask, border, border_v_px, left, right, settings)
+    standard = standard_bgr.round().astype(np.int16)
+
+    def follow_to(stop_row: int) -> FingerObservation | None:
+        # Rows border+1 .. stop_row-1 between the edges, with one row of context above and
+        # below for the morphology, so a short pass gives exactly the rows a full one would.
+        block = _clean(image[border: min(stop_row + 1, height), left: right])
+        region = block[1: stop_row - border]
+        if region.shape[0] == 0:
+            return None
+        hue = cv2.cvtColor(region, cv2.COLOR_BGR2HSV)[:, :, 0]
+        diff = np.abs(region.astype(np.int16) - standard)
+        mask = ((diff[:, :, 2] <= settings.red_threshold)
+                & (diff[:, :, 1] <= settings.green_threshold)
+                & (diff[:, :, 0] <= settings.blue_threshold)
+                & (_hue_distance(hue, standard_hue) <= settings.hue_threshold))
+        return _follow(mask, border, border_v_px, left, right, settings)
+
+    # Most non-fingers end within a few rows: look at a short strip first (speed only).
+    probe_end = border + 1 + _PROBE_ROWS
+    if probe_end < height:
+        probe = follow_to(probe_end)
+        if probe is None or probe.rows < _PROBE_ROWS:
+            return probe
+    return follow_to(height)
 
 
 def _follow(mask: np.ndarray, border: int, border_v_px: float, left: int, right: int,
