@@ -1,1 +1,1 @@
-"""Benchmarks: the paper's Table 1 accuracy report and the tracker's speed."""
+"""Benchmarks: accuracy (the paper's Table 1) and speed, run by `hapticchat bench ...`."""
