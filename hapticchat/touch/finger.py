@@ -7,8 +7,9 @@ paper:
    `coarse_group_px` points, take the two adjacent-group differences of largest magnitude as the
    initial edges, refine each in the `refine_window_px`-point interval around it with groups of
    `fine_group_px`; reject widths below `min_finger_width_px` (this also rejects the case of
-   both initial edges lying on one edge that straddles a group boundary) and, our addition, above
-   `max_finger_width_px` (the dark screen seen edge to edge on an empty scene).
+   both initial edges lying on one edge that straddles a group boundary). Our additions, for
+   empty scenes: an initial edge weaker than `min_edge_step` red levels, or a width above
+   `max_finger_width_px` (the dark screen seen edge to edge), is no finger.
 2. (§3.3.2) the colour standard is the mean colour of the central half of the finger on the
    border; a pixel between the edges qualifies when its R, G, B and hue are within the
    thresholds of the standard (hue on OpenCV's 0–179 circle).
@@ -59,13 +60,13 @@ def _clean(region: np.ndarray) -> np.ndarray:
     return cv2.blur(region, (3, 3))
 
 
-def _largest_steps(values: np.ndarray, group: int, count: int) -> list[int]:
-    """Indices i of the `count` largest |mean(group i+1) − mean(group i)|, largest first."""
+def _largest_steps(values: np.ndarray, group: int, count: int) -> list[tuple[int, float]]:
+    """(i, |step|) of the `count` largest |mean(group i+1) − mean(group i)|, largest first."""
     n = values.size // group
     means = values[: n * group].reshape(n, group).mean(axis=1)
     magnitude = np.abs(np.diff(means))
     order = np.argsort(-magnitude, kind="stable")[:count]
-    return [int(i) for i in order]
+    return [(int(i), float(magnitude[i])) for i in order]
 
 
 def finger_edges(red_row: np.ndarray, settings: TrackerSettings) -> tuple[int, int] | None:
@@ -74,8 +75,11 @@ def finger_edges(red_row: np.ndarray, settings: TrackerSettings) -> tuple[int, i
     coarse = settings.coarse_group_px
     if row.size < 3 * coarse:
         return None
+    steps = _largest_steps(row, coarse, 2)
+    if steps[-1][1] < settings.min_edge_step:
+        return None
     refined = []
-    for index in _largest_steps(row, coarse, 2):
+    for index, _ in steps:
         boundary = (index + 1) * coarse          # between coarse groups index and index + 1
         half = settings.refine_window_px // 2
         lo = max(boundary - half, 0)
@@ -83,7 +87,7 @@ def finger_edges(red_row: np.ndarray, settings: TrackerSettings) -> tuple[int, i
         if window.size < 2 * settings.fine_group_px:
             refined.append(boundary)
             continue
-        (fine,) = _largest_steps(window, settings.fine_group_px, 1)
+        ((fine, _),) = _largest_steps(window, settings.fine_group_px, 1)
         refined.append(lo + (fine + 1) * settings.fine_group_px)
     left, right = sorted(refined)
     if not settings.min_finger_width_px <= right - left <= settings.max_finger_width_px:

@@ -120,3 +120,21 @@ def test_hue_wraps_around_red() -> None:
     # The wrapped distance is ≈ 6 units: a 3-unit tolerance ends the finger where the hue flips.
     narrow = find_finger(image, CAM.border_v, dataclasses.replace(SETTINGS, hue_threshold=3))
     assert narrow is not None and narrow.tip_v_px <= CAM.border_v + 12
+
+
+def test_an_empty_border_row_with_weak_steps_is_no_finger() -> None:
+    rng = np.random.default_rng(0)
+    row = np.clip(30 + rng.normal(0, 2, 1280), 0, 255).astype(np.uint8)
+    assert finger_edges(row, SETTINGS) is None
+    row[600:660] = 38                       # an 8-level step: below min_edge_step (12)
+    assert finger_edges(row, SETTINGS) is None
+    assert finger_edges(row, dataclasses.replace(SETTINGS, min_edge_step=4)) is not None
+    row[600:660] = 60
+    assert finger_edges(row, SETTINGS) is not None
+
+
+def test_a_border_segment_wider_than_a_finger_is_no_finger() -> None:
+    row = np.full(1280, 20, np.uint8)
+    row[300:900] = 205
+    assert finger_edges(row, SETTINGS) is None
+    assert finger_edges(row, dataclasses.replace(SETTINGS, max_finger_width_px=700)) is not None
