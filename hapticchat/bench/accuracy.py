@@ -188,7 +188,7 @@ def plot_boxplots(report: AccuracyReport, path: str | Path) -> None:
     import matplotlib.pyplot as plt
 
     labels = [f"{g.background}\nuser {g.user}" for g in report.groups] + ["total"]
-    figure, axes = plt.subplots(1, 2, figsize=(max(6.0, 1.1 * len(labels)) * 2, 4.5))
+    figure, axes = plt.subplots(2, 1, figsize=(min(max(8.0, 0.75 * len(labels)), 24.0), 8.0))
     for axis, name, title in ((0, "vertical", "vertical error"),
                               (1, "horizontal", "horizontal error")):
         data = []
