@@ -66,7 +66,7 @@ tracker:
   max_finger_width_px: 240
   # Both edges must step the border row's red channel by at least this much between adjacent
   # groups (0..255): an empty border row has no such steps (ours).
-  min_edge_step: 12
+  min_edge_step: 6
   # A finger must reach this many rows below the border, the first one the continuity test sees
   # (rows 1-3 are colour-only): shorter is background matching at the border (ours).
   min_finger_rows: 4

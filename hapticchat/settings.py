@@ -80,7 +80,7 @@ class TrackerSettings:
     refine_window_px: int = setting(30, lo=4, hi=200)
     min_finger_width_px: int = setting(8, lo=1, hi=500)
     max_finger_width_px: int = setting(240, lo=2, hi=8000)
-    min_edge_step: int = setting(12, lo=0, hi=255)
+    min_edge_step: int = setting(6, lo=0, hi=255)
     min_finger_rows: int = setting(4, lo=1, hi=100)
     continuity_filter: bool = True
     continuity_ratio: float = setting(2.0 / 3.0, lo=0.0, hi=1.0)

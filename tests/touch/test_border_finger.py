@@ -126,9 +126,9 @@ def test_an_empty_border_row_with_weak_steps_is_no_finger() -> None:
     rng = np.random.default_rng(0)
     row = np.clip(30 + rng.normal(0, 2, 1280), 0, 255).astype(np.uint8)
     assert finger_edges(row, SETTINGS) is None
-    row[600:660] = 38                       # an 8-level step: below min_edge_step (12)
+    row[600:660] = 34                       # a 4-level step: below min_edge_step (6)
     assert finger_edges(row, SETTINGS) is None
-    assert finger_edges(row, dataclasses.replace(SETTINGS, min_edge_step=4)) is not None
+    assert finger_edges(row, dataclasses.replace(SETTINGS, min_edge_step=2)) is not None
     row[600:660] = 60
     assert finger_edges(row, SETTINGS) is not None
 
