@@ -170,21 +170,23 @@ def bench_speed(config: Config, directory: Path, *, method: str | None, repeat: 
     settings = tracker_settings(config, method=method)
     touchset = read_touchset(directory)
     tracker = make_tracker(calibrate_from_touchset(touchset, settings), settings)
-    images = [(e.touch is not None, touchset.load_image(e.image)) for e in touchset.frames]
-    if not images:
+    kinds = [("touch" if e.touch is not None else "hover" if e.hover_mm is not None else "empty",
+              touchset.load_image(e.image)) for e in touchset.frames]
+    if not kinds:
         raise HapticChatError(f"{directory}: the touchset has no frames to time")
-    times: dict[bool, list[float]] = {True: [], False: []}
+    times: dict[str, list[float]] = {"touch": [], "hover": [], "empty": []}
     for _ in range(repeat):
-        for touched, image in images:
+        for kind, image in kinds:
             start = time.perf_counter()
             tracker.process(image, 0.0)
-            times[touched].append((time.perf_counter() - start) * 1000.0)
-    size = f"{images[0][1].shape[1]}×{images[0][1].shape[0]}"
-    print(f"locate step, {size}, one core, {repeat}× {len(images)} frames:")
-    for label, values in (("all frames", times[True] + times[False]),
-                          ("touch frames", times[True]), ("no-touch frames", times[False])):
+            times[kind].append((time.perf_counter() - start) * 1000.0)
+    size = f"{kinds[0][1].shape[1]}×{kinds[0][1].shape[0]}"
+    print(f"locate step, {size}, one core, {repeat}× {len(kinds)} frames:")
+    every = times["touch"] + times["hover"] + times["empty"]
+    for label, values in (("all frames", every), ("touch frames", times["touch"]),
+                          ("hover frames", times["hover"]), ("empty frames", times["empty"])):
         if values:
-            print(f"  {label:<16} median {statistics.median(values):.3f} ms  "
+            print(f"  {label:<13} median {statistics.median(values):.3f} ms  "
                   f"p95 {float(np.percentile(values, 95)):.3f} ms  "
                   f"max {max(values):.3f} ms  (n={len(values)})")
     return 0

@@ -120,3 +120,11 @@ def test_track_reads_a_video_file(touchset: Path, tmp_path: Path) -> None:
         assert abs(line["y_px"] - y_px) <= 3.0 / (300 / 1024)
     missing = run("track", "--video", str(tmp_path / "no.avi"), "--calib", str(calib))
     assert missing.returncode == 1 and "no such video file" in missing.stderr
+
+
+def test_bench_speed_reports_touch_and_empty_frames(touchset: Path) -> None:
+    result = run("bench", "speed", str(touchset), "--repeat", "1")
+    assert result.returncode == 0, result.stderr
+    lines = {line.split(" median")[0].strip(): line for line in result.stdout.splitlines()[1:]}
+    assert set(lines) == {"all frames", "touch frames", "empty frames"}
+    assert f"(n={len(TOUCHES)})" in lines["touch frames"] and "(n=2)" in lines["empty frames"]
