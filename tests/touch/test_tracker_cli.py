@@ -128,3 +128,25 @@ def test_bench_speed_reports_touch_and_empty_frames(touchset: Path) -> None:
     lines = {line.split(" median")[0].strip(): line for line in result.stdout.splitlines()[1:]}
     assert set(lines) == {"all frames", "touch frames", "empty frames"}
     assert f"(n={len(TOUCHES)})" in lines["touch frames"] and "(n=2)" in lines["empty frames"]
+
+
+def test_calibration_yaml_round_trips(touchset: Path, tmp_path: Path) -> None:
+    from hapticchat.apps.tracking import save_calibration
+
+    calibration = calibrate_from_touchset(read_touchset(touchset), TrackerSettings())
+    path = tmp_path / "calib.yaml"
+    save_calibration(calibration, path)
+    assert load_calibration(path) == calibration
+
+
+def test_a_reference_outside_the_view_is_a_calibration_error(touchset: Path) -> None:
+    from hapticchat.errors import CalibrationError
+    from hapticchat.touch.calibration import ReferenceCapture, calibrate
+    from touch.scene import finger_image, triangle_capture
+
+    empty = finger_image(CAM, 640.0, 0.0, 0.0)
+    seen = read_touchset(touchset)
+    ref1 = ReferenceCapture(seen.load_image(seen.references[0].image), 640.0, 341.33)
+    with pytest.raises(CalibrationError, match=r"reference 2 .*outside the camera's view"):
+        calibrate(triangle_capture(CAM), [ref1, ReferenceCapture(empty, 741.0, 750.9)],
+                  seen.screen, TrackerSettings())
