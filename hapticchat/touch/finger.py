@@ -42,7 +42,11 @@ _PROBE_ROWS = 12
 
 @dataclass(frozen=True)
 class FingerObservation:
-    """The finger in image pixels: tip (u, v), length `l` below the border, border-row edges."""
+    """The finger in image pixels: tip (u, v), length `l` below the border, border-row edges.
+
+    `rows` is the number of counted rows below the border, `fill` the share of qualified pixels
+    within their spans (the tracker's confidence), `stopped_by` what ended the finger.
+    """
 
     tip_u_px: float
     tip_v_px: float
@@ -138,11 +142,13 @@ def find_finger(image: np.ndarray, border_v_px: float,
                 & (_hue_distance(hue, standard_hue) <= settings.hue_threshold))
         return _follow(mask, border, border_v_px, left, right, settings)
 
-    # Most non-fingers end within a few rows: look at a short strip first (speed only).
-    probe_end = border + 1 + _PROBE_ROWS
+    # Most non-fingers end within a few rows: look at a short strip first (speed only). It is
+    # longer than min_finger_rows, so a finger reaching its end is never rejected by it.
+    probe_rows = max(_PROBE_ROWS, settings.min_finger_rows + 1)
+    probe_end = border + 1 + probe_rows
     if probe_end < height:
         probe = follow_to(probe_end)
-        if probe is None or probe.rows < _PROBE_ROWS:
+        if probe is None or probe.rows < probe_rows:
             return probe
     return follow_to(height)
 

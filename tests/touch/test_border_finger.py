@@ -138,3 +138,10 @@ def test_a_border_segment_wider_than_a_finger_is_no_finger() -> None:
     row[300:900] = 205
     assert finger_edges(row, SETTINGS) is None
     assert finger_edges(row, dataclasses.replace(SETTINGS, max_finger_width_px=700)) is not None
+
+
+def test_a_long_minimum_row_count_still_finds_a_long_finger() -> None:
+    tip_v = round(CAM.v(100.0))
+    image = finger_image(CAM, 640.0, tip_v, 60.0)
+    finger = find_finger(image, CAM.border_v, dataclasses.replace(SETTINGS, min_finger_rows=40))
+    assert finger is not None and abs(finger.tip_v_px - tip_v) <= 1.0
