@@ -12,6 +12,7 @@ of the point under the tip, the bottom border's row at the touch column and the 
 
 from __future__ import annotations
 
+import zlib
 from dataclasses import dataclass, field
 
 import cv2
@@ -97,10 +98,19 @@ class Renderer:
 
     def render(self, displayed_bgr: np.ndarray, finger: Finger | None,
                rng: np.random.Generator, *, motion_blur_px: float | None = None,
-               keep_linear: bool = False) -> Render:
-        """One camera frame while the screen shows `displayed_bgr` (any size, stretched)."""
+               motion_angle_deg: float | None = None, keep_linear: bool = False) -> Render:
+        """One camera frame while the screen shows `displayed_bgr` (any size, stretched).
+
+        `motion_blur_px`/`motion_angle_deg` override the sensor's motion blur for this frame
+        (image-space streak length and direction, 0° = along +u).
+        """
         s = self.scene.screen
-        disp = np.ascontiguousarray(displayed_bgr[..., :3])
+        if displayed_bgr.dtype != np.uint8:
+            raise TypeError(f"displayed image must be 8-bit BGR, got {displayed_bgr.dtype}")
+        if displayed_bgr.ndim == 2:
+            disp = cv2.cvtColor(displayed_bgr, cv2.COLOR_GRAY2BGR)
+        else:
+            disp = np.ascontiguousarray(displayed_bgr[..., :3])
         if disp.shape[:2] != (s.height_px, s.width_px):
             disp = cv2.resize(disp, (s.width_px, s.height_px), interpolation=cv2.INTER_AREA)
         linear = self.static.background.copy()
@@ -111,7 +121,7 @@ class Renderer:
             model = build_hand(finger)
             self._add_mirror(linear, finger, model, light)
             self._add_finger(linear, mask, finger, model, light)
-        image = self.sensor.capture(linear, rng, motion_blur_px)
+        image = self.sensor.capture(linear, rng, motion_blur_px, motion_angle_deg)
         return Render(image, self.truth_for(finger, mask), linear if keep_linear else None)
 
     def truth_for(self, finger: Finger | None, mask: np.ndarray | None = None) -> RenderTruth:
@@ -134,8 +144,9 @@ class Renderer:
 
     def _content(self, disp: np.ndarray) -> tuple[np.ndarray, ScreenLight]:
         """Emission band and screen light of a displayed image, cached for repeated content."""
-        # A cheap fingerprint: touchsets show the same few backgrounds thousands of times.
-        key = hash((disp.shape, disp[::7, ::5].tobytes()))
+        # Touchsets show the same few backgrounds thousands of times; a CRC of every byte
+        # (a few ms) also tells apart live frames that differ by a small moving dot.
+        key = hash((disp.shape, zlib.crc32(disp.data)))
         hit = self._cache.get(key)
         if hit is None:
             hit = (self._emission(disp), self._screen_light(disp))
