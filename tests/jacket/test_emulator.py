@@ -65,6 +65,9 @@ def test_pty_speaks_raw_bytes_paced_at_the_baud_rate() -> None:
     assert not os.path.exists(pty.path)
 
 
+# Wall-clock real-time test: a 2-core machine under load can stall a thread for tens of ms,
+# so a failure is retried; the virtual-time tests check the same bounds deterministically.
+@pytest.mark.flaky(reruns=2, reruns_delay=1)
 async def test_pty_unplug_and_replug_mid_stream_recovers_without_restart() -> None:
     emulator = JacketEmulator()
     pty = PtyEmulator(emulator)

@@ -111,6 +111,9 @@ def check_block(submitted: dict[Key, bool], asked: dict[Key, tuple[float, int]],
     emulator.timeline.changes = [c for c in emulator.timeline.changes if c.t_ms > t_ms]
 
 
+# Wall-clock real-time test: a 2-core machine under load can stall a thread for tens of ms,
+# so a failure is retried; the virtual-time tests check the same bounds deterministically.
+@pytest.mark.flaky(reruns=2, reruns_delay=1)
 @pytest.mark.slow
 async def test_real_driver_through_faulty_port_runs_each_play_once_or_reports_it() -> None:
     emulator = JacketEmulator(DeviceConfig())
