@@ -142,6 +142,26 @@ call:
   video_fps: 30
   # Incoming touches: "ask" the wearer once per call, "always" accept, or "never".
   haptics_accept: ask
+  # Incoming haptics messages accepted per second; the rest are counted and dropped.
+  haptics_max_rate_hz: 60.0
+  # Messages accepted at once before the rate applies.
+  haptics_burst: 20
+  # Lease the toucher asks for each touch sample; the jacket stops by itself when it runs out.
+  touch_lease_ms: 300
+  # A held touch is sent again this often, renewing its lease.
+  touch_renew_ms: 100
+  # The wearer stops the jacket when a held touch is not renewed for this long.
+  touch_watchdog_ms: 300
+  # Pause before joining the room again after a call ended.
+  rejoin_delay_ms: 200
+  # The signaling server's token secret (created, mode 0600, when missing).
+  signal_secret_file: ~/.config/hapticchat/signal-secret
+  # Lifetime of a token made by `hapticchat signal token ROOM`, in seconds.
+  token_ttl_s: 86400
+  # The server pings each peer this often and drops one that does not answer.
+  signal_heartbeat_s: 10.0
+  # The server drops a peer that sends nothing for this long (clients ping at a third of it).
+  signal_idle_timeout_s: 60.0
 
 # The local web UI (served on loopback, opened in your browser).
 ui:

@@ -132,6 +132,16 @@ class CallSettings:
     video_height_px: int = setting(480, lo=120, hi=2160)
     video_fps: int = setting(30, lo=1, hi=60)
     haptics_accept: Literal["ask", "always", "never"] = "ask"
+    haptics_max_rate_hz: float = setting(60.0, lo=1.0, hi=1000.0)
+    haptics_burst: int = setting(20, lo=1, hi=1000)
+    touch_lease_ms: int = setting(300, lo=10, hi=10000)
+    touch_renew_ms: int = setting(100, lo=10, hi=5000)
+    touch_watchdog_ms: int = setting(300, lo=20, hi=10000)
+    rejoin_delay_ms: int = setting(200, lo=0, hi=60000)
+    signal_secret_file: str = "~/.config/hapticchat/signal-secret"
+    token_ttl_s: int = setting(86400, lo=10, hi=31536000)
+    signal_heartbeat_s: float = setting(10.0, lo=0.5, hi=600.0)
+    signal_idle_timeout_s: float = setting(60.0, lo=1.0, hi=3600.0)
 
 
 @dataclass(frozen=True)
