@@ -82,6 +82,42 @@ def _run_config_check(args: argparse.Namespace, config: Config) -> int:
     return 0
 
 
+# --- signal ------------------------------------------------------------------------------------
+
+
+def _add_signal(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "signal", "run the call's signaling server")
+    parser.add_argument("--host", help="address to listen on (default: from call.signal_url)")
+    parser.add_argument("--port", type=int, help="port (default: from call.signal_url)")
+    parser.add_argument("--open", action="store_true",
+                        help="admit anyone without a room token (a trusted LAN only)")
+    parser.add_argument("--secret-file", type=Path, metavar="FILE",
+                        help="token secret (default: call.signal_secret_file)")
+    parser.set_defaults(run=_run_signal)
+    group = parser.add_subparsers(dest="signal_command", metavar="COMMAND")
+    token = _command(group, "token", "print a room token signed with the server's secret")
+    token.add_argument("room", help="room the token admits to")
+    token.add_argument("--ttl", type=int, metavar="S", help="lifetime in seconds "
+                       "(default: call.token_ttl_s)")
+    token.add_argument("--secret-file", type=Path, metavar="FILE",
+                       help="token secret (default: call.signal_secret_file)")
+    token.set_defaults(run=_run_signal_token)
+
+
+def _run_signal(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.signal import serve
+
+    return serve(config.call, host=args.host, port=args.port, open_mode=args.open,
+                 secret_file=args.secret_file)
+
+
+def _run_signal_token(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.signal import make_room_token
+
+    print(make_room_token(config.call, args.room, secret_file=args.secret_file, ttl_s=args.ttl))
+    return 0
+
+
 # --- bench: every benchmark adds its `_add_bench_X` to _BENCH --------------------------------
 
 _BENCH: tuple[Callable[[Subparsers], None], ...] = ()
@@ -97,7 +133,7 @@ def _add_bench(subparsers: Subparsers) -> None:
 
 # --- front -------------------------------------------------------------------------------------
 
-_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config, _add_bench)
+_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config, _add_signal, _add_bench)
 
 
 def build_parser() -> argparse.ArgumentParser:
