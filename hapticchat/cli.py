@@ -156,6 +156,29 @@ def _run_regions(args: argparse.Namespace, config: Config) -> int:
     return run_regions(request, config)
 
 
+# --- demo --------------------------------------------------------------------------------------
+
+
+def _add_demo(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "demo",
+                      "a complete haptic call on this machine: two peers, a scripted finger, "
+                      "the jacket emulator")
+    parser.add_argument("--duration", type=float, default=20.0, metavar="S",
+                        help="seconds of touching (default 20)")
+    parser.add_argument("--json", action="store_true",
+                        help="end with one JSON summary line on stdout")
+    parser.add_argument("--jacket", default="none", metavar="KIND",
+                        help="B's jacket: none (default)")
+    parser.set_defaults(run=_run_demo)
+
+
+def _run_demo(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.demo import DemoOptions, run_demo
+
+    return run_demo(config, DemoOptions(duration_s=args.duration, as_json=args.json,
+                                        jacket=args.jacket))
+
+
 # --- bench: every benchmark adds its `_add_bench_X` to _BENCH --------------------------------
 
 
@@ -188,7 +211,7 @@ def _add_bench(subparsers: Subparsers) -> None:
 # --- front -------------------------------------------------------------------------------------
 
 _COMMANDS: tuple[Callable[[Subparsers], None], ...] = (
-    _add_config, _add_regions, _add_signal, _add_bench,
+    _add_config, _add_regions, _add_signal, _add_demo, _add_bench,
 )
 
 

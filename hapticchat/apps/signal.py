@@ -43,10 +43,9 @@ def make_room_token(settings: CallSettings, room: str, *, secret_file: Path | No
     return make_token(secret, room, ttl_s=ttl_s or settings.token_ttl_s, now_s=time.time())
 
 
-async def start_server(settings: CallSettings, *, host: str, port: int, open_mode: bool,
-                       secret_file: Path | None = None) -> web.AppRunner:
-    """Start the server; the caller cleans up the returned runner."""
-    secret = None if open_mode else load_or_create_secret(_secret_path(settings, secret_file))
+async def start_server(settings: CallSettings, *, host: str, port: int,
+                       secret: bytes | None) -> web.AppRunner:
+    """Start the server (`secret=None`: open mode); the caller cleans up the returned runner."""
     options = ServerOptions(secret=secret, heartbeat_s=settings.signal_heartbeat_s,
                             idle_timeout_s=settings.signal_idle_timeout_s,
                             static_dir=STATIC_DIR)
@@ -67,9 +66,10 @@ def serve(settings: CallSettings, *, host: str | None, port: int | None, open_mo
     host = host or bind_host
     port = bind_port if port is None else port
 
+    secret = None if open_mode else load_or_create_secret(_secret_path(settings, secret_file))
+
     async def main() -> None:
-        runner = await start_server(settings, host=host, port=port, open_mode=open_mode,
-                                    secret_file=secret_file)
+        runner = await start_server(settings, host=host, port=port, secret=secret)
         actual = runner.addresses[0][1] if runner.addresses else port
         mode = "open (no token needed)" if open_mode else "room tokens required"
         print(f"signaling on ws://{host}:{actual}/ws, {mode}; health at "

@@ -147,9 +147,13 @@ class RemoteVideo:
 
     def image(self) -> np.ndarray | None:
         """The newest frame as a BGR array (converted once per new frame), or None."""
-        if self._image is None and self._frame is not None:
-            self._image = self._frame.to_ndarray(format="bgr24")
-        return self._image
+        frame, image = self._frame, self._image
+        if image is None and frame is not None:
+            # May run in a worker thread: cache only if no newer frame arrived meanwhile.
+            image = frame.to_ndarray(format="bgr24")
+            if self._frame is frame:
+                self._image = image
+        return image
 
     def fps(self) -> float:
         """Frames per second over the recent window (0 when nothing arrived lately)."""

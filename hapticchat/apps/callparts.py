@@ -1,0 +1,130 @@
+"""The pieces `hapticchat call`, `demo` and `bench call` share: regions on the remote video,
+the screen-to-frame mapping, and the toucher's path from a touch on the screen to the channel.
+
+`RemoteRegions` runs `BodyRegions` on the peer's newest remote frame in one worker thread (off
+the event loop) at up to `rate_hz`, so the layout follows the person while the video plays at
+full rate. `screen_to_frame`/`frame_to_screen` convert between the toucher's screen (millimetres,
+the remote video shown full-screen, letterboxed) and normalised frame coordinates. `Toucher`
+takes touch samples in screen millimetres, hit-tests them on the current layout and sends them
+over the call; a stroke that leaves every box sends `box: null`, which releases the jacket.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import concurrent.futures
+import contextlib
+from dataclasses import dataclass
+
+from hapticchat import clock
+from hapticchat.body import BodyLayout, BodyRegions, Hit
+from hapticchat.call.peer import CallPeer
+from hapticchat.call.schema import Phase
+from hapticchat.settings import BodySettings, ScreenSettings
+
+__all__ = ["RemoteRegions", "SentTouch", "Toucher", "frame_to_screen", "screen_to_frame"]
+
+
+def _viewport(screen: ScreenSettings, frame_w_px: int, frame_h_px: int
+              ) -> tuple[float, float, float, float]:
+    """The letterboxed video on the screen: left, top, width, height in millimetres."""
+    scale = min(screen.width_px / frame_w_px, screen.height_px / frame_h_px)
+    w_px, h_px = frame_w_px * scale, frame_h_px * scale
+    left_px, top_px = (screen.width_px - w_px) / 2, (screen.height_px - h_px) / 2
+    return (left_px * screen.mm_per_px_x, top_px * screen.mm_per_px_y,
+            w_px * screen.mm_per_px_x, h_px * screen.mm_per_px_y)
+
+
+def screen_to_frame(x_mm: float, y_mm: float, screen: ScreenSettings, frame_w_px: int,
+                    frame_h_px: int) -> tuple[float, float] | None:
+    """Frame coordinates under a screen point, or None in the letterbox bars."""
+    left, top, width, height = _viewport(screen, frame_w_px, frame_h_px)
+    fx, fy = (x_mm - left) / width, (y_mm - top) / height
+    return (fx, fy) if 0.0 <= fx < 1.0 and 0.0 <= fy < 1.0 else None
+
+
+def frame_to_screen(fx: float, fy: float, screen: ScreenSettings, frame_w_px: int,
+                    frame_h_px: int) -> tuple[float, float]:
+    left, top, width, height = _viewport(screen, frame_w_px, frame_h_px)
+    return left + fx * width, top + fy * height
+
+
+class RemoteRegions:
+    """Body regions on a peer's remote video, updated in a worker thread."""
+
+    def __init__(self, peer: CallPeer, settings: BodySettings, *, rate_hz: float = 15.0) -> None:
+        self.peer = peer
+        self.regions = BodyRegions(settings)
+        self.rate_hz = rate_hz
+        self.layout: BodyLayout | None = None
+        self.updates = 0
+        self._pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="regions")
+        self._task: asyncio.Task[None] | None = None
+
+    def start(self) -> None:
+        self._task = asyncio.create_task(self._run(), name="remote-regions")
+
+    async def _run(self) -> None:
+        loop = asyncio.get_running_loop()
+        seen = -1
+        remote = self.peer.remote
+        while True:
+            await asyncio.sleep(1.0 / self.rate_hz)
+            if self.peer.remote is not remote:  # a new call: a new person, maybe
+                remote = self.peer.remote
+                self.regions.reset()
+                self.layout = None
+            if remote.frames == seen:
+                continue
+            seen = remote.frames
+            image = await loop.run_in_executor(self._pool, remote.image)
+            if image is None:
+                continue
+            self.layout = await loop.run_in_executor(self._pool, self.regions.process, image,
+                                                     clock.now_ms())
+            self.updates += 1
+
+    async def close(self) -> None:
+        if self._task is not None:
+            self._task.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await self._task
+        self._pool.shutdown(wait=True)
+
+
+@dataclass(frozen=True)
+class SentTouch:
+    """One touch sample as the toucher sent it."""
+
+    phase: Phase
+    x_mm: float
+    y_mm: float
+    hit: Hit | None
+    t_ms: float
+    sent: bool
+
+
+class Toucher:
+    """Screen touches -> frame -> hit test -> the call's data channel."""
+
+    def __init__(self, peer: CallPeer, regions: RemoteRegions, screen: ScreenSettings) -> None:
+        self.peer = peer
+        self.regions = regions
+        self.screen = screen
+
+    def frame_size(self) -> tuple[int, int]:
+        return self.peer.remote.size or (640, 480)
+
+    def feed(self, phase: Phase, x_mm: float, y_mm: float, *,
+             intensity: float = 1.0) -> SentTouch:
+        width_px, height_px = self.frame_size()
+        point = screen_to_frame(x_mm, y_mm, self.screen, width_px, height_px)
+        layout = self.regions.layout
+        hit = layout.hit(*point) if layout is not None and point is not None else None
+        fx, fy = point if point is not None else (0.0, 0.0)
+        box = hit.box_id if hit is not None and phase != "up" else None
+        sent = self.peer.touch(phase, box, fx, fy,
+                               bx=hit.u_in_box if hit is not None else 0.5,
+                               by=hit.v_in_box if hit is not None else 0.5,
+                               intensity=intensity)
+        return SentTouch(phase, x_mm, y_mm, hit, clock.now_ms(), sent)
