@@ -197,7 +197,24 @@ def _run_bench_body(args: argparse.Namespace, config: Config) -> int:
     return run_bench_body(config.body, frames=args.frames, video=args.video)
 
 
-_BENCH: tuple[Callable[[Subparsers], None], ...] = (_add_bench_body,)
+def _add_bench_call(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "call",
+                      "touch-to-jacket-ACK latency, video fps both ways, CPU per peer (loopback)")
+    parser.add_argument("--duration", type=float, default=10.0, metavar="S",
+                        help="seconds of call to measure (default 10)")
+    parser.add_argument("--jacket", default="none", metavar="KIND", help="B's jacket")
+    parser.add_argument("--json", action="store_true", help="one JSON line")
+    parser.set_defaults(run=_run_bench_call)
+
+
+def _run_bench_call(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.bench_call import run_bench_call
+
+    return run_bench_call(config, duration_s=args.duration, jacket=args.jacket,
+                          as_json=args.json)
+
+
+_BENCH: tuple[Callable[[Subparsers], None], ...] = (_add_bench_body, _add_bench_call)
 
 
 def _add_bench(subparsers: Subparsers) -> None:
