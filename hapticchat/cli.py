@@ -156,6 +156,37 @@ def _run_regions(args: argparse.Namespace, config: Config) -> int:
     return run_regions(request, config)
 
 
+# --- call --------------------------------------------------------------------------------------
+
+
+def _add_call(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "call", "join a room and hold a haptic video call")
+    parser.add_argument("--room", help="room name (default: call.room)")
+    parser.add_argument("--signal", metavar="URL", help="signaling WebSocket URL "
+                        "(default: call.signal_url)")
+    parser.add_argument("--token", help="room token from `hapticchat signal token ROOM`")
+    parser.add_argument("--touch-camera", metavar="N", help="the touch webcam (index or file)")
+    parser.add_argument("--chat-camera", default="0", metavar="N",
+                        help="the chat webcam: index, video file, frame folder, or demo")
+    parser.add_argument("--jacket", metavar="URL|emulator|none",
+                        help="your jacket (default: jacket.port)")
+    parser.add_argument("--duration", type=float, metavar="S", help="hang up after S seconds")
+    parser.add_argument("--loopback", action="store_true",
+                        help="ICE on 127.0.0.1 only (both peers on this machine)")
+    parser.set_defaults(run=_run_call)
+
+
+def _run_call(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.call import CallOptions, run_call
+
+    return run_call(config, CallOptions(
+        room=args.room or config.call.room, signal_url=args.signal or config.call.signal_url,
+        token=args.token if args.token is not None else config.call.token,
+        touch_camera=args.touch_camera, chat_camera=args.chat_camera,
+        jacket=args.jacket or config.jacket.port, duration_s=args.duration,
+        loopback=args.loopback))
+
+
 # --- demo --------------------------------------------------------------------------------------
 
 
@@ -228,7 +259,7 @@ def _add_bench(subparsers: Subparsers) -> None:
 # --- front -------------------------------------------------------------------------------------
 
 _COMMANDS: tuple[Callable[[Subparsers], None], ...] = (
-    _add_config, _add_regions, _add_signal, _add_demo, _add_bench,
+    _add_config, _add_regions, _add_signal, _add_call, _add_demo, _add_bench,
 )
 
 

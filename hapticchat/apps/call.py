@@ -1,0 +1,124 @@
+"""`hapticchat call`: join a room and hold a haptic video call with the peer who joins it.
+
+Composition only: the chat camera (`--chat-camera`: index, video file, frame folder or `demo`)
+becomes the outgoing video; the remote video feeds body regions off the event loop; incoming
+touches pass the wearer's policy (consent asked on this terminal in `ask` mode) and drive the
+jacket from `--jacket`. Touches of our own come from a `TouchInput` (the touch-camera tracker
+when `--touch-camera` is given and the tracker is installed). Status lines go to stderr every few
+seconds; Ctrl-C hangs up.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import sys
+from dataclasses import dataclass
+
+from hapticchat import clock
+from hapticchat.apps.callparts import RemoteRegions
+from hapticchat.apps.media import chat_source
+from hapticchat.apps.wearer import open_wearer
+from hapticchat.call import (
+    CallPeer,
+    HapticRecord,
+    LocalVideo,
+    WebSocketSignaling,
+    restrict_ice_to_loopback,
+)
+from hapticchat.errors import CallError
+from hapticchat.settings import CallSettings, Config
+
+__all__ = ["CallOptions", "run_call"]
+
+
+@dataclass(frozen=True)
+class CallOptions:
+    room: str
+    signal_url: str
+    token: str = ""
+    touch_camera: str | None = None
+    chat_camera: str = "0"
+    jacket: str = "emulator"
+    duration_s: float | None = None
+    loopback: bool = False
+
+
+def _status(text: str) -> None:
+    print(f"call: {text}", file=sys.stderr, flush=True)
+
+
+async def _ask_on_terminal() -> bool:
+    if not sys.stdin.isatty():
+        _status("the peer wants to touch you; no terminal to ask, so refused "
+                "(set call.haptics_accept: always to accept without asking)")
+        return False
+    answer = await asyncio.to_thread(input, "The peer wants to send touches to your jacket. "
+                                     "Accept? [y/N] ")
+    return answer.strip().lower() in ("y", "yes")
+
+
+def _print_haptic(record: HapticRecord) -> None:
+    if record.kind == "on":
+        _status(f"jacket: box {record.box:02d} on at {record.intensity:.2f}, lease "
+                f"{record.lease_ms} ms")
+    elif record.kind == "stop":
+        _status(f"jacket: stopped ({record.reason})")
+
+
+async def _run(config: Config, options: CallOptions) -> None:
+    if options.touch_camera is not None:
+        raise CallError("--touch-camera: the touch-camera tracker is not part of this build "
+                        "yet; join without it (you can still be touched)")
+    if options.loopback:
+        restrict_ice_to_loopback()
+    settings = CallSettings(**{**config.call.__dict__, "signal_url": options.signal_url,
+                               "room": options.room, "token": options.token})
+    video = LocalVideo(chat_source(options.chat_camera, width_px=settings.video_width_px,
+                                   height_px=settings.video_height_px, fps=settings.video_fps),
+                       width_px=settings.video_width_px, height_px=settings.video_height_px,
+                       fps=settings.video_fps)
+    wearer = await open_wearer(options.jacket, config)
+    peer = CallPeer(lambda: WebSocketSignaling(settings.signal_url, settings.room,
+                                               settings.token),
+                    settings, video=video, sink=wearer.sink if wearer.present else None,
+                    caps=wearer.caps, layout=wearer.layout_name, boxes=wearer.boxes,
+                    ask_consent=_ask_on_terminal, on_haptic=_print_haptic, name="call")
+    task = asyncio.create_task(peer.run())
+    regions = RemoteRegions(peer, config.body)
+    regions.start()
+    started_ms = clock.now_ms()
+    _status(f"joining room {settings.room!r} at {settings.signal_url}")
+    try:
+        was_connected = False
+        while not task.done():
+            await asyncio.sleep(0.25 if not was_connected else 5.0)
+            if options.duration_s is not None and (
+                    clock.now_ms() - started_ms > options.duration_s * 1000):
+                break
+            if peer.connected.is_set():
+                layout = regions.layout
+                hello = peer.remote_hello
+                _status(f"in a call: video in {peer.remote.fps():.1f} fps; "
+                        f"{'face + ' + str(len(layout.boxes)) + ' boxes' if layout else 'no face'}"
+                        f"; peer's jacket {'present' if hello and hello.jacket else 'absent'}"
+                        f", consent {hello.consent if hello else '?'}")
+                was_connected = True
+            elif peer.waiting.is_set() and was_connected:
+                _status("the call ended; waiting in the room for the next one")
+                was_connected = False
+        if task.done():
+            task.result()  # a refusal on join: one clear line
+    finally:
+        await regions.close()
+        await peer.close()
+        with contextlib.suppress(asyncio.CancelledError, Exception):
+            await asyncio.wait_for(task, 10)
+        await video.close()
+        await wearer.close()
+
+
+def run_call(config: Config, options: CallOptions) -> int:
+    with contextlib.suppress(KeyboardInterrupt):
+        asyncio.run(_run(config, options))
+    return 0
