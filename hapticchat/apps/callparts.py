@@ -18,11 +18,19 @@ from dataclasses import dataclass
 
 from hapticchat import clock
 from hapticchat.body import BodyLayout, BodyRegions, Hit
+from hapticchat.call.media import LocalVideo
 from hapticchat.call.peer import CallPeer
-from hapticchat.call.schema import Phase
+from hapticchat.call.schema import LayoutBox, Phase
 from hapticchat.settings import BodySettings, ScreenSettings
 
-__all__ = ["RemoteRegions", "SentTouch", "Toucher", "frame_to_screen", "screen_to_frame"]
+__all__ = [
+    "LayoutSharer",
+    "RemoteRegions",
+    "SentTouch",
+    "Toucher",
+    "frame_to_screen",
+    "screen_to_frame",
+]
 
 
 def _viewport(screen: ScreenSettings, frame_w_px: int, frame_h_px: int
@@ -83,6 +91,46 @@ class RemoteRegions:
             self.layout = await loop.run_in_executor(self._pool, self.regions.process, image,
                                                      clock.now_ms())
             self.updates += 1
+
+    async def close(self) -> None:
+        if self._task is not None:
+            self._task.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await self._task
+        self._pool.shutdown(wait=True)
+
+
+class LayoutSharer:
+    """Finds our own body boxes on our outgoing video and shares them with the peer.
+
+    A browser toucher has no face detector; the wearer knows its own picture, so it sends the
+    layout (`haptics/1` `layout`) a few times a second.
+    """
+
+    def __init__(self, peer: CallPeer, video: LocalVideo, settings: BodySettings, *,
+                 rate_hz: float = 4.0) -> None:
+        self.peer = peer
+        self.video = video
+        self.regions = BodyRegions(settings)
+        self.rate_hz = rate_hz
+        self.shared = 0
+        self._pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="own-regions")
+        self._task: asyncio.Task[None] | None = None
+
+    def start(self) -> None:
+        self._task = asyncio.create_task(self._run(), name="layout-sharer")
+
+    async def _run(self) -> None:
+        loop = asyncio.get_running_loop()
+        while True:
+            await asyncio.sleep(1.0 / self.rate_hz)
+            if not self.peer.connected.is_set():
+                continue
+            layout = await loop.run_in_executor(self._pool, self.regions.process,
+                                                self.video.latest(), clock.now_ms())
+            if layout is not None and self.peer.share_layout(tuple(
+                    LayoutBox(b.id, b.x, b.y, b.w, b.h) for b in layout.all_boxes)):
+                self.shared += 1
 
     async def close(self) -> None:
         if self._task is not None:

@@ -24,9 +24,6 @@ from hapticchat.settings import CallSettings
 
 __all__ = ["default_bind", "make_room_token", "serve", "start_server"]
 
-STATIC_DIR = Path(__file__).resolve().parent.parent / "call" / "static"
-
-
 def default_bind(settings: CallSettings) -> tuple[str, int]:
     """Host and port taken from `call.signal_url`."""
     url = urlparse(settings.signal_url)
@@ -47,8 +44,7 @@ async def start_server(settings: CallSettings, *, host: str, port: int,
                        secret: bytes | None) -> web.AppRunner:
     """Start the server (`secret=None`: open mode); the caller cleans up the returned runner."""
     options = ServerOptions(secret=secret, heartbeat_s=settings.signal_heartbeat_s,
-                            idle_timeout_s=settings.signal_idle_timeout_s,
-                            static_dir=STATIC_DIR)
+                            idle_timeout_s=settings.signal_idle_timeout_s)
     runner = web.AppRunner(make_app(options), access_log=None)
     await runner.setup()
     try:

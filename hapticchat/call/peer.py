@@ -44,7 +44,17 @@ from hapticchat.call.policy import (
     StopAll,
     WearerCaps,
 )
-from hapticchat.call.schema import Hello, MessageError, Phase, Stop, Touch, decode, encode
+from hapticchat.call.schema import (
+    Hello,
+    LayoutBox,
+    LayoutShare,
+    MessageError,
+    Phase,
+    Stop,
+    Touch,
+    decode,
+    encode,
+)
 from hapticchat.errors import HapticChatError, SignalingError
 from hapticchat.settings import CallSettings
 
@@ -120,6 +130,7 @@ class CallPeer:
         self.stats = PeerStats()
         self.remote = RemoteVideo()
         self.remote_hello: Hello | None = None
+        self.remote_layout: LayoutShare | None = None
         self.connected = asyncio.Event()
         self.waiting = asyncio.Event()
         self._call: _Call | None = None
@@ -235,6 +246,7 @@ class CallPeer:
         self._call = call
         self.remote = RemoteVideo()
         self.remote_hello = None
+        self.remote_layout = None
         self.stats.calls += 1
         self.policy.reset("new call")
 
@@ -308,7 +320,11 @@ class CallPeer:
         self.stats.touches_sent += int(sent)
         return sent
 
-    def _send(self, message: Hello | Touch | Stop) -> bool:
+    def share_layout(self, boxes: tuple[LayoutBox, ...]) -> bool:
+        """Tell the peer where our own body boxes are (for a toucher without a detector)."""
+        return self._send(LayoutShare(boxes, clock.now_ms()))
+
+    def _send(self, message: Hello | Touch | Stop | LayoutShare) -> bool:
         call = self._call
         if call is None or call.channel.readyState != "open":
             return False
@@ -346,6 +362,9 @@ class CallPeer:
             return
         if isinstance(message, Hello):
             self.remote_hello = message
+            return
+        if isinstance(message, LayoutShare):
+            self.remote_layout = message
             return
         if isinstance(message, Touch) and self.sink is None:
             self._drop("no jacket")

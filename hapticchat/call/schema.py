@@ -5,7 +5,9 @@ Every message is one JSON object of at most 1 KiB with `"schema": "haptics/1"` a
 the consent state); `touch` carries one touch sample (`seq`, `phase` down/move/up, the body `box`
 hit or null, the position in the frame `fx, fy` and in the box `bx, by`, all in 0..1, the
 requested `intensity` 0..255 and `lease_ms`, and the toucher's `t_ms`); `stop` ends every
-activation. `decode` turns untrusted text into one of the frozen dataclasses or raises
+activation; `layout` lets a wearer share the body boxes found on its own outgoing video (a
+browser toucher has no face detector), each box as `[id, x, y, w, h]` in 0..1 of the frame.
+`decode` turns untrusted text into one of the frozen dataclasses or raises
 `MessageError` with the reason; values that are well-formed but greedy (intensity 255, a 60 s
 lease) pass here and are clamped by the wearer's policy.
 """
@@ -26,6 +28,8 @@ __all__ = [
     "Consent",
     "HapticMessage",
     "Hello",
+    "LayoutBox",
+    "LayoutShare",
     "MessageError",
     "Phase",
     "Stop",
@@ -77,7 +81,23 @@ class Stop:
     reason: str = ""
 
 
-HapticMessage = Hello | Touch | Stop
+@dataclass(frozen=True)
+class LayoutBox:
+    id: int
+    x: float
+    y: float
+    w: float
+    h: float
+
+
+@dataclass(frozen=True)
+class LayoutShare:
+    boxes: tuple[LayoutBox, ...]
+    t_ms: float = 0.0
+
+
+HapticMessage = Hello | Touch | Stop | LayoutShare
+MAX_LAYOUT_BOXES = 50
 
 
 def _wire_intensity(value: float) -> int:
@@ -96,6 +116,10 @@ def encode(message: HapticMessage) -> str:
                    fx=round(message.fx, 4), fy=round(message.fy, 4), bx=round(message.bx, 4),
                    by=round(message.by, 4), intensity=_wire_intensity(message.intensity),
                    lease_ms=message.lease_ms, t_ms=round(message.t_ms, 3))
+    elif isinstance(message, LayoutShare):
+        out.update(type="layout", t_ms=round(message.t_ms, 1),
+                   boxes=[[b.id, round(b.x, 4), round(b.y, 4), round(b.w, 4), round(b.h, 4)]
+                          for b in message.boxes])
     else:
         out.update(type="stop", seq=message.seq, reason=message.reason)
     return json.dumps(out, separators=(",", ":"))
@@ -169,4 +193,23 @@ def decode(raw: str | bytes) -> HapticMessage:
                      max_intensity=_int(data, "max_intensity", 0, 255) / 255.0,
                      max_lease_ms=_int(data, "max_lease_ms", 0, MAX_WIRE_LEASE_MS),
                      consent=consent)
-    raise MessageError(f"type: expected hello/touch/stop, got {kind!r}")
+    if kind == "layout":
+        return _decode_layout(data)
+    raise MessageError(f"type: expected hello/touch/stop/layout, got {kind!r}")
+
+
+def _decode_layout(data: dict[str, Any]) -> LayoutShare:
+    boxes = data.get("boxes")
+    if not isinstance(boxes, list) or len(boxes) > MAX_LAYOUT_BOXES:
+        raise MessageError(f"boxes: expected a list of at most {MAX_LAYOUT_BOXES} boxes")
+    out = []
+    for item in boxes:
+        if not isinstance(item, list) or len(item) != 5:
+            raise MessageError("boxes: each box is [id, x, y, w, h]")
+        row = dict(zip(("id", "x", "y", "w", "h"), item, strict=True))
+        out.append(LayoutBox(_int(row, "id", 0, MAX_BOX_ID), _unit(row, "x"), _unit(row, "y"),
+                             _unit(row, "w"), _unit(row, "h")))
+    t_ms = data.get("t_ms", 0.0)
+    if isinstance(t_ms, bool) or not isinstance(t_ms, int | float) or not math.isfinite(t_ms):
+        raise MessageError(f"t_ms: expected a number, got {t_ms!r}")
+    return LayoutShare(tuple(out), float(t_ms))

@@ -23,11 +23,13 @@ from hapticchat.call.rooms import RoomHub
 from hapticchat.call.tokens import verify_token
 from hapticchat.errors import SignalingError
 
-__all__ = ["HUB_KEY", "REFUSED_CLOSE_CODE", "ServerOptions", "make_app"]
+__all__ = ["BROWSER_PAGE_DIR", "HUB_KEY", "REFUSED_CLOSE_CODE", "ServerOptions", "make_app"]
 
 log = logging.getLogger(__name__)
 
 REFUSED_CLOSE_CODE = 4000
+#: The browser peer (index.html + peer.js), served at `/`.
+BROWSER_PAGE_DIR = Path(__file__).resolve().parent / "static"
 HUB_KEY = web.AppKey("hub", RoomHub)
 
 
@@ -41,7 +43,7 @@ class ServerOptions:
     heartbeat_s: float = 10.0
     idle_timeout_s: float = 60.0
     join_timeout_s: float = 10.0
-    static_dir: Path | None = None
+    static_dir: Path | None = BROWSER_PAGE_DIR
 
 
 class _WsEndpoint:
