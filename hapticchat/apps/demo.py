@@ -4,8 +4,9 @@ In one process: the signaling server on 127.0.0.1 (room tokens on), peer B (the 
 committed astronaut clip as chat video, the jacket from `--jacket`) and peer A (the toucher),
 joined over loopback WebRTC. A runs body regions on B's live video and a scripted finger touches
 B's face and shoulder boxes, each stroke computed from the layout A currently sees; the touch
-reaches the screen through a pluggable `TouchSensor` (the renderer's truth until the tracker is
-wired in). Every stroke prints one line; the run ends with a summary (`--json`: one JSON line).
+reaches the screen through a pluggable `TouchSensor` (`hapticchat.apps.touchsource`: the
+synthetic touch camera's ground truth until the paper's tracker is wired in). Every stroke
+prints one line; the run ends with a summary (`--json`: one JSON line).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import time
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Protocol, TextIO
+from typing import Any, TextIO
 
 import cv2
 import numpy as np
@@ -30,6 +31,7 @@ from hapticchat import clock
 from hapticchat.apps.callparts import RemoteRegions, Toucher, frame_to_screen
 from hapticchat.apps.media import demo_clip
 from hapticchat.apps.signal import start_server
+from hapticchat.apps.touchsource import RendererTruthSensor, TouchSensor
 from hapticchat.apps.wearer import Wearer, open_wearer
 from hapticchat.body import BodyLayout
 from hapticchat.call import (
@@ -46,27 +48,9 @@ from hapticchat.errors import CallError
 from hapticchat.settings import CallSettings, Config
 from hapticchat.sources import ImageClipSource
 
-__all__ = ["DemoOptions", "DemoSummary", "TouchSensor", "TruthSensor", "run_demo",
-           "run_demo_async"]
+__all__ = ["DemoOptions", "DemoSummary", "run_demo", "run_demo_async"]
 
 DEFAULT_BOXES = (0, 1, 5)
-
-
-class TouchSensor(Protocol):
-    """Where the touch camera says the finger is, given where the finger really is."""
-
-    def sense(self, phase: Phase, x_mm: float, y_mm: float, t_ms: float
-              ) -> tuple[Phase, float, float] | None: ...
-
-
-class TruthSensor:
-    """The scripted finger position itself (no camera in the loop)."""
-
-    name = "renderer truth"
-
-    def sense(self, phase: Phase, x_mm: float, y_mm: float, t_ms: float
-              ) -> tuple[Phase, float, float] | None:
-        return phase, x_mm, y_mm
 
 
 @dataclass(frozen=True)
@@ -200,7 +184,8 @@ async def run_demo_async(config: Config, options: DemoOptions, *,
                          sensor: TouchSensor | None = None,
                          out: TextIO = sys.stdout) -> DemoSummary:
     """Run the demo; returns its summary (also printed)."""
-    sensor = sensor or TruthSensor()
+    if sensor is None:
+        sensor = await asyncio.to_thread(RendererTruthSensor)
     started_ms = clock.now_ms()
     deadline_ms = started_ms + options.duration_s * 1000
 
@@ -242,7 +227,7 @@ async def run_demo_async(config: Config, options: DemoOptions, *,
         try:
             await asyncio.wait_for(asyncio.gather(a.connected.wait(), b.connected.wait()), 15)
             progress(f"call connected in {clock.now_ms() - started_ms:.0f} ms; touches via "
-                     f"{getattr(sensor, 'name', type(sensor).__name__)}; jacket: {options.jacket}")
+                     f"{sensor.name}; jacket: {options.jacket}")
             regions.start()
             while regions.layout is None:
                 if clock.now_ms() > deadline_ms:
@@ -251,6 +236,10 @@ async def run_demo_async(config: Config, options: DemoOptions, *,
             script = _Script(Toucher(a, regions, config.screen), regions, sensor, wearer,
                              options, summary, records, say)
             await script.run(deadline_ms)
+            unseen, samples = getattr(sensor, "unseen", 0), getattr(sensor, "samples", 0)
+            if unseen:
+                progress(f"{unseen} of {samples} touch samples lie where the scene's touch "
+                         "camera cannot see (they use the renderer's truth)")
             summary.video_fps = {"a_to_b": b.remote.mean_fps(), "b_to_a": a.remote.mean_fps()}
         finally:
             await regions.close()
