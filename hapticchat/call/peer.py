@@ -74,8 +74,9 @@ class HapticRecord:
     box: int
     intensity: float = 0.0
     lease_ms: int = 0
-    ack_ms: float = 0.0  # touch stamp -> sink acknowledged (in-process clocks only)
+    ack_ms: float = 0.0  # touch stamp -> jacket ACK (one machine's monotonic clock)
     reason: str = ""
+    acked: bool = False  # the jacket acknowledged it (False: the box has no motors)
 
 
 @dataclass
@@ -445,11 +446,13 @@ class CallPeer:
             return
         if isinstance(action, Activate):
             a = action.activation
-            await self.sink.activate(a)
+            acked = await self.sink.activate(a)
             ack_ms = clock.now_ms() - a.touch_t_ms
-            self.stats.activations += 1
-            self.stats.ack_ms.append(ack_ms)
-            self._emit(HapticRecord("on", a.box, a.intensity, a.lease_ms, ack_ms))
+            if acked:
+                self.stats.activations += 1
+                self.stats.ack_ms.append(ack_ms)
+            self._emit(HapticRecord("on", a.box, a.intensity, a.lease_ms,
+                                    ack_ms if acked else 0.0, acked=acked))
         elif isinstance(action, Release):
             await self.sink.release(action.box)
             self._emit(HapticRecord("off", action.box))

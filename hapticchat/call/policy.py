@@ -48,8 +48,9 @@ class Activation:
 class HapticSink(Protocol):
     """What the wearer's side drives: the jacket driver, or `MemorySink`."""
 
-    async def activate(self, activation: Activation) -> None:
-        """Run the box's motors; returns once the jacket acknowledged."""
+    async def activate(self, activation: Activation) -> bool:
+        """Run the box's motors; True once the jacket acknowledged the command, False when
+        nothing was sent (a box without motors). Raises `JacketError` when it failed."""
         ...
 
     async def release(self, box: int) -> None:
@@ -185,10 +186,11 @@ class MemorySink:
     activations: int = 0
     last_stop_ms: float | None = None
 
-    async def activate(self, activation: Activation) -> None:
+    async def activate(self, activation: Activation) -> bool:
         self.active[activation.box] = activation
         self.activations += 1
         self.history.append((clock.now_ms(), "on", activation.box))
+        return True
 
     async def release(self, box: int) -> None:
         self.active.pop(box, None)
