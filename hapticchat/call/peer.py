@@ -64,6 +64,8 @@ log = logging.getLogger(__name__)
 
 CHANNEL_LABEL = "haptics"
 CHANNEL_ID = 0
+# An offer/answer that does not connect by then (the peer vanished mid-setup) is given up.
+SETUP_TIMEOUT_MS = 15_000
 
 
 @dataclass(frozen=True)
@@ -423,8 +425,13 @@ class CallPeer:
 
     async def _watchdog(self, call: _Call) -> None:
         tick_s = min(0.05, self.settings.touch_watchdog_ms / 4000.0)
+        setup_ends_ms = clock.now_ms() + SETUP_TIMEOUT_MS
         while True:
             await asyncio.sleep(tick_s)
+            if call.pc.connectionState != "connected" and not self.connected.is_set() and (
+                    clock.now_ms() > setup_ends_ms):
+                call.end(f"no connection within {SETUP_TIMEOUT_MS / 1000:.0f} s")
+                return
             if self.policy.expired(clock.now_ms(), self.settings.touch_watchdog_ms):
                 log.info("%s: touch not renewed for %d ms: stopping the jacket", self.name,
                          self.settings.touch_watchdog_ms)

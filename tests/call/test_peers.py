@@ -235,3 +235,24 @@ async def test_ask_mode_asks_the_wearer_once_and_obeys_the_answer(
     assert a.remote_hello is not None
     await wait_for(lambda: a.remote_hello is not None and a.remote_hello.consent == "granted")
     await stop(*pairs)
+
+
+async def test_a_call_that_never_connects_is_given_up_and_the_peer_rejoins(
+        call_settings: CallSettings, monkeypatch: pytest.MonkeyPatch) -> None:
+    from hapticchat.call import peer as peer_module
+
+    monkeypatch.setattr(peer_module, "SETUP_TIMEOUT_MS", 300)
+    server = MemorySignalingServer()
+    silent = server.client("r")  # joins first, is told to offer, and never does
+    await silent.connect()
+    sink = MemorySink()
+    b = CallPeer(lambda: server.client("r"), call_settings, sink=sink, name="B")
+    b_task = await start_peer(b)
+    assert (await silent.receive()).role == "offer"
+    started = clock.now_ms()
+    left = await asyncio.wait_for(silent.receive(), 5.0)
+    assert left.type in ("bye", "peer-left")
+    assert 250 <= clock.now_ms() - started <= 2000
+    assert b.stats.calls == 1
+    await silent.close()
+    await stop((b, b_task))
