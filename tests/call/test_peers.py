@@ -256,3 +256,24 @@ async def test_a_call_that_never_connects_is_given_up_and_the_peer_rejoins(
     assert b.stats.calls == 1
     await silent.close()
     await stop((b, b_task))
+
+
+async def test_garbage_sdp_ends_that_call_and_the_peer_keeps_serving(
+        call_settings: CallSettings) -> None:
+    from hapticchat.call import SignalMessage
+
+    server = MemorySignalingServer()
+    hostile = server.client("r")
+    await hostile.connect()
+    b = CallPeer(lambda: server.client("r"), call_settings, sink=MemorySink(), name="B")
+    b_task = await start_peer(b)
+    assert (await hostile.receive()).role == "offer"
+    await hostile.send(SignalMessage("offer", sdp="v=0\r\nthis is not sdp\r\n"))
+    assert (await asyncio.wait_for(hostile.receive(), 5.0)).type in ("bye", "peer-left")
+    await hostile.close()
+    await wait_for(lambda: b.waiting.is_set(), timeout_s=5.0)
+    assert not b_task.done()
+    a = CallPeer(lambda: server.client("r"), call_settings, name="A")
+    a_task = await start_peer(a)
+    await connected(a, b)
+    await stop((a, a_task), (b, b_task))
