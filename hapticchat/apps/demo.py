@@ -161,15 +161,27 @@ class _Script:
                 break
             await asyncio.sleep(0.005)
         ons = [r for r in self.records[first_record:] if r.kind == "on"]
-        motors = self.wearer.motors_for(ons[0].box) if ons else ()
+        acked = [r for r in ons if r.acked]
         where = f"{first[0]:.1f},{first[1]:.1f} mm" if first else "nowhere"
         if not hit_label:
             self.say(f"touch {where} -> no box (layout moved?)")
             return
-        jacket = (f"motors {','.join(map(str, motors))}" if motors else "jacket")
-        result = (f"{jacket} on … off, {ons[0].ack_ms:.1f} ms" if ons
-                  else "nothing ran on the jacket")
-        self.say(f"touch {where} -> box {hit_label} -> {result}")
+        if not ons:
+            self.summary.errors += 1
+            self.say(f"touch {where} -> box {hit_label} -> the wearer's jacket got nothing")
+            return
+        motors = self.wearer.motors_for(ons[0].box)
+        if not acked:
+            self.say(f"touch {where} -> box {hit_label} -> no motor under that box in "
+                     f"{self.wearer.layout_name}")
+            return
+        still_on = [m for m, level in enumerate(self.wearer.motor_levels()) if level > 0]
+        if still_on:
+            self.summary.errors += 1
+        off = f"off, {acked[0].ack_ms:.1f} ms" if not still_on else (
+            f"STILL ON ({','.join(map(str, still_on))})")
+        jacket = f"motors {','.join(map(str, motors))}" if motors else "jacket"
+        self.say(f"touch {where} -> box {hit_label} -> {jacket} on … {off}")
 
     async def run(self, until_ms: float) -> None:
         while clock.now_ms() < until_ms:

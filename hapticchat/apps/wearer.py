@@ -21,6 +21,10 @@ async def _nothing() -> None:
     return None
 
 
+def _no_levels() -> tuple[int, ...]:
+    return ()
+
+
 @dataclass(frozen=True)
 class Wearer:
     sink: HapticSink
@@ -30,6 +34,8 @@ class Wearer:
     motors_for: Callable[[int], tuple[int, ...]]
     close: Callable[[], Awaitable[None]] = _nothing
     present: bool = True
+    #: The jacket's motor intensities now (0..255), where they can be read (emulator).
+    motor_levels: Callable[[], tuple[int, ...]] = _no_levels
 
 
 async def open_wearer(spec: str, config: Config) -> Wearer:
