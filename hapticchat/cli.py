@@ -118,6 +118,84 @@ def _run_signal_token(args: argparse.Namespace, config: Config) -> int:
     return 0
 
 
+# --- jacket ------------------------------------------------------------------------------------
+
+
+def _add_jacket(subparsers: Subparsers) -> None:
+    group = _group(subparsers, "jacket", "the haptic jacket: ports, info, pulse, test, emulator")
+    ports = _command(group, "ports", "list serial ports (known Arduino/USB-serial boards first)")
+    ports.set_defaults(run=_run_jacket_ports, needs_config=False)
+    port_help = "serial URL or path, auto, or emulator (default: jacket.port)"
+    info = _command(group, "info", "open the jacket and show its HELLO and STATUS")
+    info.add_argument("--port", metavar="URL", help=port_help)
+    info.set_defaults(run=_run_jacket_info)
+    pulse = _command(group, "pulse", "run the motors of one body box for a moment")
+    pulse.add_argument("box", type=int, help="box id: 0 = face, 1..N torso boxes row-major")
+    pulse.add_argument("--port", metavar="URL", help=port_help)
+    pulse.add_argument("--intensity", type=float, default=1.0, metavar="F",
+                       help="0.0..1.0 (capped by jacket.max_intensity)")
+    pulse.add_argument("--ms", type=int, default=300, metavar="N", help="duration in ms")
+    pulse.set_defaults(run=_run_jacket_pulse)
+    test = _command(group, "test", "run every motor in turn and check each ACK")
+    test.add_argument("--port", metavar="URL", help=port_help)
+    test.set_defaults(run=_run_jacket_test)
+    emulate = _command(group, "emulate", "serve the jacket emulator on a pty until Ctrl-C")
+    emulate.add_argument("--tcp", type=int, metavar="PORT",
+                         help="also serve socket://127.0.0.1:PORT")
+    emulate.add_argument("--quiet", action="store_true", help="do not print motor changes")
+    emulate.set_defaults(run=_run_jacket_emulate)
+
+
+def _run_jacket_ports(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import jacket
+
+    print(jacket.ports())
+    return 0
+
+
+def _run_jacket_info(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import jacket
+
+    print(jacket.info(config, args.port))
+    return 0
+
+
+def _run_jacket_pulse(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import jacket
+
+    print(jacket.pulse(config, args.port, args.box, args.intensity, args.ms))
+    return 0
+
+
+def _run_jacket_test(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import jacket
+
+    print(jacket.test(config, args.port))
+    return 0
+
+
+def _run_jacket_emulate(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import jacket
+
+    return jacket.emulate(config, args.tcp, quiet=args.quiet)
+
+
+def _add_bench_jacket(subparsers: Subparsers) -> None:
+    bench = _command(subparsers, "jacket", "command -> ACK round trip of the jacket link")
+    bench.add_argument("--port", metavar="URL", default="emulator-pty",
+                       help="serial URL, emulator, or emulator-pty (default: a separate "
+                       "emulator process on a pty paced at the baud rate)")
+    bench.add_argument("--count", type=int, default=1000, metavar="N", help="PLAY commands")
+    bench.set_defaults(run=_run_bench_jacket)
+
+
+def _run_bench_jacket(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps import jacket
+
+    print(jacket.bench(config, args.port, args.count))
+    return 0
+
+
 # --- regions -----------------------------------------------------------------------------------
 
 
@@ -211,7 +289,7 @@ def _add_call(subparsers: Subparsers) -> None:
     parser.add_argument("--touch-camera", metavar="N", help="the touch webcam (index or file)")
     parser.add_argument("--chat-camera", default="0", metavar="N",
                         help="the chat webcam: index, video file, frame folder, or demo")
-    parser.add_argument("--jacket", metavar="URL|emulator|none",
+    parser.add_argument("--jacket", metavar="URL|emulator|simavr|none",
                         help="your jacket (default: jacket.port)")
     parser.add_argument("--duration", type=float, metavar="S", help="hang up after S seconds")
     parser.add_argument("--loopback", action="store_true",
@@ -241,8 +319,9 @@ def _add_demo(subparsers: Subparsers) -> None:
                         help="seconds of touching (default 20)")
     parser.add_argument("--json", action="store_true",
                         help="end with one JSON summary line on stdout")
-    parser.add_argument("--jacket", default="none", metavar="KIND",
-                        help="B's jacket: none (default)")
+    parser.add_argument("--jacket", default="emulator", metavar="KIND",
+                        help="B's jacket: emulator (default), simavr (the real firmware in "
+                        "simavr), a serial URL, or none")
     parser.set_defaults(run=_run_demo)
 
 
@@ -276,7 +355,8 @@ def _add_bench_call(subparsers: Subparsers) -> None:
                       "touch-to-jacket-ACK latency, video fps both ways, CPU per peer (loopback)")
     parser.add_argument("--duration", type=float, default=10.0, metavar="S",
                         help="seconds of call to measure (default 10)")
-    parser.add_argument("--jacket", default="none", metavar="KIND", help="B's jacket")
+    parser.add_argument("--jacket", default="emulator", metavar="KIND",
+                        help="B's jacket: emulator (default), simavr, a serial URL, or none")
     parser.add_argument("--json", action="store_true", help="one JSON line")
     parser.set_defaults(run=_run_bench_call)
 
@@ -293,13 +373,15 @@ def _add_bench_render(subparsers: Subparsers) -> None:
     bench = _command(subparsers, "render", "synthetic touch camera speed (frames/s, one core)")
     bench.add_argument("--frames", type=int, default=40, help="frames to time (default 40)")
     bench.add_argument("--preset", default="paper-desktop", help="scene preset to render")
+    bench.add_argument("--fresh", action="store_true",
+                       help="new screen content every frame (live video: no content cache)")
     bench.set_defaults(run=_run_bench_render, needs_config=False)
 
 
 def _run_bench_render(args: argparse.Namespace, config: Config) -> int:
     from hapticchat.bench import render
 
-    print(render.run(args.preset, frames=args.frames))
+    print(render.run(args.preset, frames=args.frames, fresh=args.fresh))
     return 0
 
 
@@ -307,6 +389,7 @@ _BENCH: tuple[Callable[[Subparsers], None], ...] = (
     _add_bench_body,
     _add_bench_render,
     _add_bench_call,
+    _add_bench_jacket,
 )
 
 
@@ -322,6 +405,7 @@ def _add_bench(subparsers: Subparsers) -> None:
 
 _COMMANDS: tuple[Callable[[Subparsers], None], ...] = (
     _add_config,
+    _add_jacket,
     _add_regions,
     _add_touchset,
     _add_signal,

@@ -57,7 +57,7 @@ DEFAULT_BOXES = (0, 1, 5)
 class DemoOptions:
     duration_s: float = 20.0
     as_json: bool = False
-    jacket: str = "none"
+    jacket: str = "emulator"
     boxes: tuple[int, ...] = DEFAULT_BOXES
     hold_ms: float = 450.0
     gap_ms: float = 250.0

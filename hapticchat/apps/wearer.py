@@ -1,17 +1,26 @@
 """The wearer's jacket for the apps: `--jacket URL|emulator|simavr|none` -> a `HapticSink`.
 
-`open_wearer(spec, config)` returns a `Wearer`: the sink the call's policy drives, a function
-naming the motors a box runs (for the demo's printout), and its close. `none` keeps the jacket's
-state in memory (`MemorySink`): touches are shown but nothing vibrates.
+`open_wearer(spec, config)` returns a `Wearer`: the sink the call's policy drives (`JacketSink`
+over the jacket driver), the caps the policy clamps to (the jacket's caps, tightened by the
+firmware's HELLO), the motors each box runs (for the demo's printout), and its close. `emulator`
+is the in-process jacket emulator, `simavr` the real firmware in simavr (its pty), anything else
+a serial URL or path; `none` keeps the jacket's state in memory (`MemorySink`): touches are
+shown but nothing vibrates, and the peer tells the toucher it has no jacket.
 """
 
 from __future__ import annotations
 
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass
+from typing import Protocol
 
+from hapticchat.apps.jacketsink import JacketSink
 from hapticchat.call.policy import HapticSink, MemorySink, WearerCaps
 from hapticchat.errors import JacketError
+from hapticchat.jacket.driver import JacketDriver
+from hapticchat.jacket.emulator import JacketEmulator
+from hapticchat.jacket.mapping import WearerCaps as JacketCaps
+from hapticchat.jacket.mapping import load_layout
 from hapticchat.settings import Config
 
 __all__ = ["Wearer", "open_wearer"]
@@ -40,10 +49,46 @@ class Wearer:
 
 async def open_wearer(spec: str, config: Config) -> Wearer:
     """Open the jacket named by `spec` (a serial URL, `emulator`, `simavr` or `none`)."""
-    caps = WearerCaps(max_intensity=config.jacket.max_intensity,
-                      max_lease_ms=config.jacket.max_lease_ms)
-    boxes = tuple(range(1 + config.body.rows * config.body.columns))
+    settings = config.jacket
+    layout = load_layout(settings.layout)
+    boxes = tuple(range(1 + layout.box_count))
     if spec == "none":
-        return Wearer(MemorySink(), caps, "none", boxes, lambda box: (), present=False)
-    raise JacketError(f"--jacket {spec}: the jacket driver is not available in this build; "
-                      "use --jacket none")
+        caps = WearerCaps(settings.max_intensity, settings.max_lease_ms)
+        return Wearer(MemorySink(), caps, "none", boxes, layout.motors_for, present=False)
+    simulation = None
+    url = spec
+    if spec == "simavr":
+        simulation = _start_simavr()
+        url = simulation.port
+    emulator = JacketEmulator() if spec == "emulator" else None
+    try:
+        driver = await JacketDriver.open(url, settings, emulator=emulator)
+    except BaseException:
+        if simulation is not None:
+            simulation.close()
+        raise
+    jacket_caps = JacketCaps.from_settings(settings, driver.hello)
+    sink = JacketSink(driver, layout, jacket_caps, smooth=settings.smooth_rendering)
+
+    async def close() -> None:
+        await driver.close()
+        if simulation is not None:
+            simulation.close()
+
+    def levels() -> tuple[int, ...]:
+        if driver.emulator is None:
+            return ()
+        return tuple(m.intensity for m in driver.emulator.motors)
+
+    return Wearer(sink, WearerCaps(jacket_caps.max_intensity, jacket_caps.max_lease_ms),
+                  layout.name, boxes, layout.motors_for, close, True, levels)
+
+
+class _Simulation(Protocol):
+    port: str
+
+    def close(self) -> None: ...
+
+
+def _start_simavr() -> _Simulation:
+    raise JacketError("--jacket simavr: the firmware simulation is not on this build yet")

@@ -35,7 +35,10 @@ def test_demo_prints_one_line_per_stroke() -> None:
     lines = result.stdout.strip().splitlines()
     strokes = [line for line in lines if line.startswith("touch ")]
     assert strokes, result.stdout
-    pattern = re.compile(r"touch \d+\.\d,\d+\.\d mm -> box \d\d \([a-z ]+\) -> .* on … off, "
-                         r"\d+\.\d ms")
-    assert all(pattern.fullmatch(line) for line in strokes), strokes
+    ran = re.compile(r"touch \d+\.\d,\d+\.\d mm -> box 0[15] \((left|right) shoulder\) -> "
+                     r"motors \d+(,\d+)* on … off, \d+\.\d ms")
+    face = re.compile(r"touch \d+\.\d,\d+\.\d mm -> box 00 \(face\) -> no motor under that "
+                      r"box in vest-10")
+    assert all(ran.fullmatch(line) or face.fullmatch(line) for line in strokes), strokes
+    assert any(ran.fullmatch(line) for line in strokes)
     assert lines[-1].startswith("summary: ")
