@@ -58,12 +58,20 @@ async def _ask_on_terminal() -> bool:
     return answer.strip().lower() in ("y", "yes")
 
 
-def _print_haptic(record: HapticRecord) -> None:
-    if record.kind == "on":
-        _status(f"jacket: box {record.box:02d} on at {record.intensity:.2f}, lease "
-                f"{record.lease_ms} ms")
-    elif record.kind == "stop":
-        _status(f"jacket: stopped ({record.reason})")
+class _HapticPrinter:
+    """One status line per box the jacket starts, and one when it stops (not per renewal)."""
+
+    def __init__(self) -> None:
+        self._box: int | None = None
+
+    def __call__(self, record: HapticRecord) -> None:
+        if record.kind == "on" and record.box != self._box:
+            self._box = record.box
+            _status(f"jacket: box {record.box:02d} on at {record.intensity:.2f}, lease "
+                    f"{record.lease_ms} ms" + ("" if record.acked else " (no motor there)"))
+        elif record.kind in ("off", "stop") and self._box is not None:
+            self._box = None
+            _status("jacket: off" + (f" ({record.reason})" if record.reason else ""))
 
 
 async def _run(config: Config, options: CallOptions) -> None:
@@ -83,7 +91,7 @@ async def _run(config: Config, options: CallOptions) -> None:
                                                settings.token),
                     settings, video=video, sink=wearer.sink if wearer.present else None,
                     caps=wearer.caps, layout=wearer.layout_name, boxes=wearer.boxes,
-                    ask_consent=_ask_on_terminal, on_haptic=_print_haptic, name="call")
+                    ask_consent=_ask_on_terminal, on_haptic=_HapticPrinter(), name="call")
     task = asyncio.create_task(peer.run())
     regions = RemoteRegions(peer, config.body)
     regions.start()

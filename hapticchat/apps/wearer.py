@@ -3,13 +3,17 @@
 `open_wearer(spec, config)` returns a `Wearer`: the sink the call's policy drives (`JacketSink`
 over the jacket driver), the caps the policy clamps to (the jacket's caps, tightened by the
 firmware's HELLO), the motors each box runs (for the demo's printout), and its close. `emulator`
-is the in-process jacket emulator, `simavr` the real firmware in simavr (its pty), anything else
-a serial URL or path; `none` keeps the jacket's state in memory (`MemorySink`): touches are
+is the in-process jacket emulator, `emulator-pty` the emulator in its own process behind a pty
+paced at the baud rate, `simavr` the real firmware in simavr (its pty), anything else a serial
+URL or path; `none` keeps the jacket's state in memory (`MemorySink`): touches are
 shown but nothing vibrates, and the peer tells the toucher it has no jacket.
 """
 
 from __future__ import annotations
 
+import contextlib
+import subprocess
+import sys
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass
 from typing import Protocol
@@ -21,6 +25,7 @@ from hapticchat.jacket.driver import JacketDriver
 from hapticchat.jacket.emulator import JacketEmulator
 from hapticchat.jacket.mapping import WearerCaps as JacketCaps
 from hapticchat.jacket.mapping import load_layout
+from hapticchat.paths import project_root
 from hapticchat.settings import Config
 
 __all__ = ["Wearer", "open_wearer"]
@@ -55,10 +60,13 @@ async def open_wearer(spec: str, config: Config) -> Wearer:
     if spec == "none":
         caps = WearerCaps(settings.max_intensity, settings.max_lease_ms)
         return Wearer(MemorySink(), caps, "none", boxes, layout.motors_for, present=False)
-    simulation = None
+    simulation: _Simulation | None = None
     url = spec
     if spec == "simavr":
         simulation = _start_simavr()
+        url = simulation.port
+    elif spec == "emulator-pty":
+        simulation = _EmulatorProcess()
         url = simulation.port
     emulator = JacketEmulator() if spec == "emulator" else None
     try:
@@ -87,7 +95,29 @@ async def open_wearer(spec: str, config: Config) -> Wearer:
 class _Simulation(Protocol):
     port: str
 
-    def close(self) -> None: ...
+    def close(self) -> object: ...
+
+
+class _EmulatorProcess:
+    """`hapticchat jacket emulate` in its own process: a pty paced at the baud rate."""
+
+    def __init__(self) -> None:
+        self._process = subprocess.Popen(
+            [sys.executable, "-m", "hapticchat", "jacket", "emulate", "--quiet"],
+            cwd=project_root(), stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        assert self._process.stdout is not None
+        line = self._process.stdout.readline()
+        if not line.startswith("jacket emulator: "):
+            self.close()
+            raise JacketError("--jacket emulator-pty: the jacket emulator did not start")
+        self.port = line.split(": ", 1)[1].strip()
+
+    def close(self) -> object:
+        self._process.terminate()
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            return self._process.communicate(timeout=5)
+        self._process.kill()
+        return self._process.communicate()
 
 
 def _start_simavr() -> _Simulation:
