@@ -12,11 +12,13 @@ shown but nothing vibrates, and the peer tells the toucher it has no jacket.
 from __future__ import annotations
 
 import contextlib
+import importlib
+import shutil
 import subprocess
 import sys
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 from hapticchat.apps.jacketsink import JacketSink
 from hapticchat.call.policy import HapticSink, MemorySink, WearerCaps
@@ -121,4 +123,22 @@ class _EmulatorProcess:
 
 
 def _start_simavr() -> _Simulation:
-    raise JacketError("--jacket simavr: the firmware simulation is not on this build yet")
+    """Build the firmware and start it in simavr (its UART on a pty)."""
+    try:
+        # Imported by name: the simulation package ships with the firmware, which may be absent.
+        sim: Any = importlib.import_module("firmware_protocol.sim")
+    except ImportError as exc:
+        raise JacketError("--jacket simavr: this build has no firmware simulation "
+                          "(firmware_protocol.sim); use --jacket emulator") from exc
+    missing = [tool for tool in ("avr-gcc", "make", "pkg-config") if shutil.which(tool) is None]
+    if missing:
+        raise JacketError(f"--jacket simavr needs {', '.join(missing)}: apt-get install gcc-avr "
+                          "avr-libc simavr libsimavr-dev libelf-dev pkg-config make")
+    try:
+        simulation: _Simulation = sim.SimulatedJacket(sim.build_firmware())
+        sim_wait = getattr(simulation, "wait_booted", None)
+        if sim_wait is not None:
+            sim_wait()
+    except (sim.BuildError, sim.SimulationError) as exc:
+        raise JacketError(f"--jacket simavr: {exc}") from exc
+    return simulation

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import asyncio
+import importlib.util
+
+import pytest
 
 from hapticchat import clock
 from hapticchat.apps.wearer import Wearer, open_wearer
-from hapticchat.call import CallPeer, MemorySignalingServer
+from hapticchat.call import Activation, CallPeer, MemorySignalingServer
 from hapticchat.config import load_config
 from hapticchat.settings import CallSettings
+from tests.conftest import require_tools
 
 
 async def wait_for(predicate: object, timeout_s: float = 2.0) -> float:
@@ -79,4 +83,20 @@ async def test_killing_the_toucher_stops_the_jacket_within_500_ms(
     finally:
         await b.close()
         await asyncio.wait_for(asyncio.gather(*tasks, return_exceptions=True), 10)
+        await wearer.close()
+
+
+@pytest.mark.firmware
+async def test_simavr_jacket_acknowledges_a_shoulder_touch() -> None:
+
+    if importlib.util.find_spec("firmware_protocol.sim") is None:
+        pytest.skip("the firmware simulation (firmware_protocol.sim) is not in this build")
+    require_tools("avr-gcc", "make", "pkg-config", install="apt-get install gcc-avr avr-libc "
+                  "simavr libsimavr-dev libelf-dev pkg-config make")
+    wearer = await open_wearer("simavr", load_config())
+    try:
+        assert await wearer.sink.activate(Activation(box=5, intensity=0.5, lease_ms=300))
+        await wearer.sink.release(5)
+        assert not await wearer.sink.activate(Activation(box=0, intensity=0.5, lease_ms=300))
+    finally:
         await wearer.close()
