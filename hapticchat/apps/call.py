@@ -16,7 +16,7 @@ import sys
 from dataclasses import dataclass
 
 from hapticchat import clock
-from hapticchat.apps.callparts import RemoteRegions
+from hapticchat.apps.callparts import LayoutSharer, RemoteRegions
 from hapticchat.apps.media import chat_source
 from hapticchat.apps.wearer import open_wearer
 from hapticchat.call import (
@@ -95,6 +95,9 @@ async def _run(config: Config, options: CallOptions) -> None:
     task = asyncio.create_task(peer.run())
     regions = RemoteRegions(peer, config.body)
     regions.start()
+    # A browser toucher has no face detector: tell it where our own boxes are.
+    sharer = LayoutSharer(peer, video, config.body)
+    sharer.start()
     started_ms = clock.now_ms()
     _status(f"joining room {settings.room!r} at {settings.signal_url}")
     try:
@@ -118,6 +121,7 @@ async def _run(config: Config, options: CallOptions) -> None:
         if task.done():
             task.result()  # a refusal on join: one clear line
     finally:
+        await sharer.close()
         await regions.close()
         await peer.close()
         with contextlib.suppress(asyncio.CancelledError, Exception):
