@@ -73,6 +73,7 @@ class DemoSummary:
     dropped_messages: int = 0
     errors: int = 0
     missed: list[str] = field(default_factory=list)
+    failed_strokes: int = 0  # the jacket never ran, or was still running after the lift
 
     def to_dict(self) -> dict[str, Any]:
         acks = sorted(self.jacket_ack_ms)
@@ -168,6 +169,7 @@ class _Script:
             return
         if not ons:
             self.summary.errors += 1
+            self.summary.failed_strokes += 1
             self.say(f"touch {where} -> box {hit_label} -> the wearer's jacket got nothing")
             return
         motors = self.wearer.motors_for(ons[0].box)
@@ -178,6 +180,7 @@ class _Script:
         still_on = [m for m, level in enumerate(self.wearer.motor_levels()) if level > 0]
         if still_on:
             self.summary.errors += 1
+            self.summary.failed_strokes += 1
         off = f"off, {acked[0].ack_ms:.1f} ms" if not still_on else (
             f"STILL ON ({','.join(map(str, still_on))})")
         jacket = f"motors {','.join(map(str, motors))}" if motors else "jacket"
@@ -284,8 +287,14 @@ async def run_demo_async(config: Config, options: DemoOptions, *,
 
 
 def run_demo(config: Config, options: DemoOptions) -> int:
+    """Exit status 0 when every scripted box was hit and every stroke ran and stopped the
+    jacket; a single failed command the next renewal repaired only shows in `errors`."""
     summary = asyncio.run(run_demo_async(config, options))
     if summary.missed:
         print(f"demo: scripted boxes never hit: {', '.join(summary.missed)}", file=sys.stderr)
         return 1
-    return 0 if summary.errors == 0 else 1
+    if summary.failed_strokes:
+        print(f"demo: {summary.failed_strokes} strokes did not run or did not stop the jacket",
+              file=sys.stderr)
+        return 1
+    return 0

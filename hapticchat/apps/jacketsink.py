@@ -41,7 +41,7 @@ class JacketSink:
             return False
         result = await self.driver.play(pairs, lease_ms)
         if not result.ok:
-            raise JacketError(f"jacket: {result.describe()}")
+            raise JacketError(result.describe())
         return True
 
     async def release(self, box: int) -> None:
@@ -50,7 +50,7 @@ class JacketSink:
         self._on.clear()
         result = await self.driver.stop()
         if not result.ok:
-            raise JacketError(f"jacket: {result.describe()}")
+            raise JacketError(result.describe())
 
     async def stop_all(self) -> None:
         self._on.clear()
