@@ -396,6 +396,9 @@ def _add_demo(subparsers: Subparsers) -> None:
     parser.add_argument("--jacket", default="emulator", metavar="KIND",
                         help="B's jacket: emulator (default), simavr (the real firmware in "
                         "simavr), a serial URL, or none")
+    parser.add_argument("--touch", choices=("tracker", "truth"), default="tracker",
+                        help="A's touches: tracker (default: the rendered touch camera and "
+                        "the tracker) or truth (the renderer's ground truth, for slow machines)")
     parser.set_defaults(run=_run_demo)
 
 
@@ -403,7 +406,7 @@ def _run_demo(args: argparse.Namespace, config: Config) -> int:
     from hapticchat.apps.demo import DemoOptions, run_demo
 
     return run_demo(config, DemoOptions(duration_s=args.duration, as_json=args.json,
-                                        jacket=args.jacket))
+                                        jacket=args.jacket, touch=args.touch))
 
 
 # --- bench: every benchmark adds its `_add_bench_X` to _BENCH --------------------------------

@@ -4,14 +4,16 @@ In one process: the signaling server on 127.0.0.1 (room tokens on), peer B (the 
 committed astronaut clip as chat video, the jacket from `--jacket`) and peer A (the toucher),
 joined over loopback WebRTC. A runs body regions on B's live video and a scripted finger touches
 B's face and shoulder boxes, each stroke computed from the layout A currently sees; the touch
-reaches the screen through a pluggable `TouchSensor` (`hapticchat.apps.touchsource`: the
-synthetic touch camera's ground truth until the paper's tracker is wired in). Every stroke
-prints one line; the run ends with a summary (`--json`: one JSON line).
+reaches the screen through a `TouchSensor` (`hapticchat.apps.touchsource`): by default the
+synthetic touch camera renders the finger over B's live frame as A's screen shows it and the
+tracker locates it (calibrated once at start); `--touch truth` skips both. Every stroke prints
+one line with the tracked-vs-true error; the run ends with a summary (`--json`: one JSON line).
 """
 
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 import contextlib
 import json
 import logging
@@ -31,7 +33,12 @@ from hapticchat import clock
 from hapticchat.apps.callparts import RemoteRegions, Toucher, frame_to_screen
 from hapticchat.apps.media import demo_clip
 from hapticchat.apps.signal import start_server
-from hapticchat.apps.touchsource import RendererTruthSensor, TouchSensor
+from hapticchat.apps.touchsource import (
+    RendererTruthSensor,
+    Sensed,
+    TouchSensor,
+    TrackedSensor,
+)
 from hapticchat.apps.wearer import Wearer, open_wearer
 from hapticchat.body import BodyLayout
 from hapticchat.call import (
@@ -59,8 +66,10 @@ class DemoOptions:
     as_json: bool = False
     jacket: str = "emulator"
     boxes: tuple[int, ...] = DEFAULT_BOXES
-    hold_ms: float = 450.0
+    hold_ms: float = 700.0
     gap_ms: float = 250.0
+    touch: str = "tracker"  # or "truth": the renderer's ground truth, nothing rendered
+    sample_hz: float = 8.0
 
 
 @dataclass
@@ -74,9 +83,12 @@ class DemoSummary:
     errors: int = 0
     missed: list[str] = field(default_factory=list)
     failed_strokes: int = 0  # the jacket never ran, or was still running after the lift
+    touch_error_mm: list[float] = field(default_factory=list)
+    touch_source: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         acks = sorted(self.jacket_ack_ms)
+        errs = sorted(self.touch_error_mm)
         return {
             "touches": self.touches,
             "hits": dict(sorted(self.hits.items())),
@@ -86,6 +98,9 @@ class DemoSummary:
             "video_fps": {k: round(v, 1) for k, v in self.video_fps.items()},
             "dropped_messages": self.dropped_messages,
             "errors": self.errors,
+            "touch_error_mm": {"p50": round(_percentile(errs, 50), 2),
+                               "p95": round(_percentile(errs, 95), 2)},
+            "touch_source": self.touch_source,
         }
 
 
@@ -114,7 +129,9 @@ def _stroke_points(layout: BodyLayout, box_id: int, progress: float) -> tuple[fl
 class _Script:
     def __init__(self, toucher: Toucher, regions: RemoteRegions, sensor: TouchSensor,
                  wearer: Wearer, options: DemoOptions, summary: DemoSummary,
-                 records: list[HapticRecord], say: Callable[[str], None]) -> None:
+                 records: list[HapticRecord], say: Callable[[str], None],
+                 pool: concurrent.futures.ThreadPoolExecutor) -> None:
+        self.pool = pool
         self.toucher = toucher
         self.regions = regions
         self.sensor = sensor
@@ -128,13 +145,17 @@ class _Script:
         layout = self.regions.layout
         if layout is None:
             return
+        loop = asyncio.get_running_loop()
         screen = self.toucher.screen
         width_px, height_px = self.toucher.frame_size()
         first_record = len(self.records)
         started = clock.now_ms()
         phase: Phase = "down"
-        first: tuple[float, float] | None = None
+        down_sent = False
+        first: Sensed | None = None
         hit_label = ""
+        target = f"{box_id:02d}"
+        hit_box = ""
         while True:
             now = clock.now_ms()
             progress = (now - started) / self.options.hold_ms
@@ -143,19 +164,29 @@ class _Script:
                 phase = "up"
             fx, fy = _stroke_points(layout, box_id, min(progress, 1.0))
             x_mm, y_mm = frame_to_screen(fx, fy, screen, width_px, height_px)
-            sensed = self.sensor.sense(phase, x_mm, y_mm, now)
-            if sensed is not None:
-                sent = self.toucher.feed(*sensed)
+            displayed = self.toucher.peer.remote.image()
+            # Rendering takes tens of ms: off the event loop; held touches renew meanwhile.
+            sensed = await loop.run_in_executor(self.pool, self.sensor.sense, phase, x_mm,
+                                                y_mm, now, displayed)
+            if sensed is not None and (down_sent or sensed.phase != "up"):
+                send_phase: Phase = sensed.phase if down_sent else "down"
+                sent = self.toucher.feed(send_phase, sensed.x_mm, sensed.y_mm)
+                down_sent = True
+                if sensed.error_mm is not None:
+                    self.summary.touch_error_mm.append(sensed.error_mm)
                 if first is None:
-                    first = (sensed[1], sensed[2])
+                    first = sensed
                     self.summary.touches += 1
-                    if sent.hit is not None:
-                        hit_label = sent.hit.box.label
-                        self.summary.hits[sent.hit.box.number] += 1
+                if sent.hit is not None and send_phase != "up" and hit_box != target:
+                    hit_label, hit_box = sent.hit.box.label, sent.hit.box.number
             if phase == "up":
                 break
             phase = "move"
-            await asyncio.sleep(1 / 30)
+            # Sample the path no faster than the renderer sustains (`sample_hz`).
+            await asyncio.sleep(max(0.0, 1 / self.options.sample_hz
+                                    - (clock.now_ms() - now) / 1000))
+        if hit_box:
+            self.summary.hits[hit_box] += 1
         # Wait briefly for the wearer's jacket to report the release.
         for _ in range(40):
             if any(r.kind in ("off", "stop") for r in self.records[first_record:]):
@@ -163,7 +194,11 @@ class _Script:
             await asyncio.sleep(0.005)
         ons = [r for r in self.records[first_record:] if r.kind == "on"]
         acked = [r for r in ons if r.acked]
-        where = f"{first[0]:.1f},{first[1]:.1f} mm" if first else "nowhere"
+        where = "nowhere (the tracker never saw the finger)"
+        if first is not None:
+            where = f"{first.x_mm:.1f},{first.y_mm:.1f} mm"
+            if first.error_mm is not None:
+                where += f" ({first.error_mm:.1f} mm from true)"
         if not hit_label:
             self.say(f"touch {where} -> no box (layout moved?)")
             return
@@ -200,7 +235,12 @@ async def run_demo_async(config: Config, options: DemoOptions, *,
                          out: TextIO = sys.stdout) -> DemoSummary:
     """Run the demo; returns its summary (also printed)."""
     if sensor is None:
-        sensor = await asyncio.to_thread(RendererTruthSensor)
+        if options.touch == "truth":
+            sensor = RendererTruthSensor(config)
+        else:
+            print("demo: calibrating the touch camera (triangle pattern, two references)",
+                  file=sys.stderr, flush=True)
+            sensor = await asyncio.to_thread(TrackedSensor, config)
     started_ms = clock.now_ms()
     deadline_ms = started_ms + options.duration_s * 1000
 
@@ -220,7 +260,8 @@ async def run_demo_async(config: Config, options: DemoOptions, *,
     room = "demo"
     settings = CallSettings(**{**config.call.__dict__, "ice_servers": (),
                                "haptics_accept": "always"})
-    summary = DemoSummary()
+    summary = DemoSummary(touch_source=options.touch)
+    pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="touch-camera")
     records: list[HapticRecord] = []
     runner = await start_server(settings, host="127.0.0.1", port=0, secret=secret)
     try:
@@ -249,12 +290,12 @@ async def run_demo_async(config: Config, options: DemoOptions, *,
                     raise CallError("demo: no face found on B's video; check the demo clip")
                 await asyncio.sleep(0.05)
             script = _Script(Toucher(a, regions, config.screen), regions, sensor, wearer,
-                             options, summary, records, say)
+                             options, summary, records, say, pool)
             await script.run(deadline_ms)
             unseen, samples = getattr(sensor, "unseen", 0), getattr(sensor, "samples", 0)
             if unseen:
-                progress(f"{unseen} of {samples} touch samples lie where the scene's touch "
-                         "camera cannot see (they use the renderer's truth)")
+                progress(f"{unseen} of {samples} touch samples: the touch camera did not "
+                         "see the finger")
             summary.video_fps = {"a_to_b": b.remote.mean_fps(), "b_to_a": a.remote.mean_fps()}
         finally:
             await regions.close()
@@ -273,6 +314,7 @@ async def run_demo_async(config: Config, options: DemoOptions, *,
     finally:
         await runner.cleanup()
         restore_ice_addresses()
+        pool.shutdown(wait=True)
     data = summary.to_dict()
     if options.as_json:
         print(json.dumps(data, separators=(",", ":")), file=out, flush=True)

@@ -1,63 +1,151 @@
-"""Touch sources for the demo: where the touch camera says the scripted finger is.
+"""Touch sources for the demo: what the toucher's touch camera says the scripted finger does.
 
-`TouchSensor.sense(phase, x_mm, y_mm, t_ms)` gets the scripted finger's true position and returns
-what the toucher's side would observe. `RendererTruthSensor` places a `Finger` in the synthetic
-touch-camera scene (a touchset preset) and returns the renderer's ground truth for it: the point
-under the pad while it touches, nothing while it hovers. It also counts points the camera of that
-scene would not see (`presets.visible`). The paper's tracker, once it is on main, slots in as
-another `TouchSensor` that renders the frame and tracks the finger in it.
+`TouchSensor.sense(phase, x_mm, y_mm, t_ms, displayed)` gets the scripted finger's true screen
+position and the image A's screen shows (B's live frame, letterboxed) and returns a `Sensed`
+sample or None when nothing is observed. `TrackedSensor` (the default, `--touch tracker`) is the
+real pipeline: it renders the synthetic touch camera's image of the finger over the displayed
+content and runs the tracker (`tracker.method` via `make_tracker`) on it, after calibrating once
+exactly as a user would (the triangle pattern, then the paper's two reference touches on a black
+screen). `RendererTruthSensor` (`--touch truth`) returns the renderer's ground truth, for
+machines too slow to render. Both run in a worker thread; rendering is the slow part.
+
+The demo's touch camera (`demo_scene`): 640×360 with a 90° horizontal field of view, 20 mm above
+the top border and 22 mm in front of the glass, axis parallel to the screen. The default webcam
+(60°, 33 mm out) sees only the lower part of the screen; this pose sees B's face near the top of
+the video and both shoulder boxes, and renders in ~40 ms.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
+from dataclasses import dataclass
 from typing import Protocol
 
-from hapticchat.call.schema import Phase
-from hapticchat.sim import Finger, Renderer
-from hapticchat.sim.presets import Preset, load_preset, visible
+import cv2
+import numpy as np
 
-__all__ = ["RendererTruthSensor", "TouchSensor", "TruthSensor"]
+from hapticchat.apps.callparts import frame_to_screen
+from hapticchat.bench.accuracy import make_tracker
+from hapticchat.call.schema import Phase
+from hapticchat.settings import Config, ScreenSettings
+from hapticchat.sim import CameraModel, Finger, Renderer, SceneSpec
+from hapticchat.sim.backgrounds import load_background, triangle_pattern
+from hapticchat.touch import ReferenceCapture, calibrate
+
+__all__ = [
+    "DEMO_CAMERA_TEXT",
+    "RendererTruthSensor",
+    "Sensed",
+    "TouchSensor",
+    "TrackedSensor",
+    "demo_scene",
+    "letterboxed",
+]
+
+DEMO_CAMERA_TEXT = "640x360, 90 deg FOV, 20 mm above the top border, 22 mm out, pitch 0"
+DEMO_SKIN = "light-medium"
+
+
+@dataclass(frozen=True)
+class Sensed:
+    """One observed touch sample; `error_mm` is the distance from the true point (tracked)."""
+
+    phase: Phase
+    x_mm: float
+    y_mm: float
+    error_mm: float | None = None
 
 
 class TouchSensor(Protocol):
     name: str
 
-    def sense(self, phase: Phase, x_mm: float, y_mm: float, t_ms: float
-              ) -> tuple[Phase, float, float] | None:
-        """The observed (phase, x_mm, y_mm), or None when nothing is observed."""
+    def sense(self, phase: Phase, x_mm: float, y_mm: float, t_ms: float,
+              displayed: np.ndarray | None) -> Sensed | None:
+        """The observed sample, or None when nothing is observed."""
         ...
 
 
-class TruthSensor:
-    """The scripted position itself."""
+def demo_scene(screen: ScreenSettings) -> SceneSpec:
+    """The demo's touch camera and room (a bright room: the finger stands out from the video)."""
+    camera = CameraModel.default_for(screen, width_px=640, height_px=360, hfov_deg=90.0,
+                                     e_mm=20.0, z_mm=22.0)
+    return SceneSpec.default_for(screen, camera=camera, ambient=0.8)
 
-    name = "scripted truth"
 
-    def sense(self, phase: Phase, x_mm: float, y_mm: float, t_ms: float
-              ) -> tuple[Phase, float, float] | None:
-        return phase, x_mm, y_mm
+def letterboxed(frame: np.ndarray, screen: ScreenSettings) -> np.ndarray:
+    """A's whole screen showing `frame` full-screen with black bars (as the call's UI does)."""
+    h, w = frame.shape[:2]
+    left, top = frame_to_screen(0.0, 0.0, screen, w, h)
+    right, bottom = frame_to_screen(1.0, 1.0, screen, w, h)
+    x0, y0 = round(left / screen.mm_per_px_x), round(top / screen.mm_per_px_y)
+    x1, y1 = round(right / screen.mm_per_px_x), round(bottom / screen.mm_per_px_y)
+    out = np.zeros((screen.height_px, screen.width_px, 3), np.uint8)
+    out[y0:y1, x0:x1] = cv2.resize(frame, (x1 - x0, y1 - y0), interpolation=cv2.INTER_LINEAR)
+    return out
+
+
+def _finger(x_mm: float, y_mm: float) -> Finger:
+    return Finger(x_mm, y_mm, skin=DEMO_SKIN)
+
+
+class TrackedSensor:
+    """The touch camera rendered and tracked: the real pipeline on a synthetic camera."""
+
+    def __init__(self, config: Config, *, seed: int = 0) -> None:
+        screen = config.screen
+        self.screen = screen
+        self.renderer = Renderer(demo_scene(screen))
+        self.rng = np.random.default_rng(seed)
+        black = load_background("black", screen)
+        triangle = self.renderer.render(triangle_pattern(screen), None, self.rng).image
+        refs = []
+        # The paper's references: the midline at H/3, and 101 px right of it at 22H/30.
+        for x_mm, y_mm in ((screen.width_mm / 2, screen.height_mm / 3),
+                           (screen.width_mm / 2 + 101.0 * (screen.width_px / 1280.0)
+                            * screen.mm_per_px_x, 22 * screen.height_mm / 30)):
+            finger = dataclasses.replace(_finger(x_mm, y_mm), elevation_deg=10.0)
+            image = self.renderer.render(black, finger, self.rng).image
+            refs.append(ReferenceCapture(image, x_mm / screen.mm_per_px_x,
+                                         y_mm / screen.mm_per_px_y))
+        self.calibration = calibrate(triangle, refs, screen, config.tracker)
+        self.tracker = make_tracker(self.calibration, config.tracker)
+        self.name = (f"tracker ({config.tracker.method}) on the rendered touch camera "
+                     f"({DEMO_CAMERA_TEXT})")
+        self.samples = 0
+        self.unseen = 0
+        self._black = black
+
+    def sense(self, phase: Phase, x_mm: float, y_mm: float, t_ms: float,
+              displayed: np.ndarray | None) -> Sensed | None:
+        if phase == "up":
+            return Sensed("up", x_mm, y_mm)  # the finger leaves: the tracker sees nothing
+        shown = self._black if displayed is None else letterboxed(displayed, self.screen)
+        image = self.renderer.render(shown, _finger(x_mm, y_mm), self.rng).image
+        touch = self.tracker.process(image, t_ms)
+        self.samples += 1
+        if touch is None:
+            self.unseen += 1
+            return None
+        return Sensed(phase, touch.x_mm, touch.y_mm,
+                      math.hypot(touch.x_mm - x_mm, touch.y_mm - y_mm))
 
 
 class RendererTruthSensor:
-    """The synthetic touch camera's ground truth for a finger at the scripted point."""
+    """The demo touch camera's ground truth for a finger at the scripted point (`--touch truth`)."""
 
-    def __init__(self, preset: str = "paper-desktop") -> None:
-        self.preset: Preset = load_preset(preset)
-        self.renderer = Renderer(self.preset.scene)
-        self.name = f"renderer truth ({self.preset.name} scene; tracker not wired in yet)"
+    def __init__(self, config: Config) -> None:
+        self.screen = config.screen
+        self.camera = demo_scene(config.screen).camera
+        self.name = "renderer truth (no rendering, no tracker)"
         self.samples = 0
         self.unseen = 0
 
-    def sense(self, phase: Phase, x_mm: float, y_mm: float, t_ms: float
-              ) -> tuple[Phase, float, float] | None:
-        finger = Finger(x_mm, y_mm)
-        if phase == "up":
-            finger = dataclasses.replace(finger, hover_mm=15.0)
-        truth = self.renderer.truth_for(finger)
+    def sense(self, phase: Phase, x_mm: float, y_mm: float, t_ms: float,
+              displayed: np.ndarray | None) -> Sensed | None:
         self.samples += 1
-        if not visible(self.preset, x_mm, y_mm):
+        u, v = self.camera.project_point(x_mm, y_mm)
+        if not (math.isfinite(v) and 0 <= u < self.camera.width_px
+                and v < self.camera.height_px):
             self.unseen += 1
-        if truth.touch_mm is None:
-            return ("up", x_mm, y_mm) if phase == "up" else None
-        return phase, truth.touch_mm.x_mm, truth.touch_mm.y_mm
+        return Sensed(phase, x_mm, y_mm, 0.0 if phase != "up" else None)
