@@ -187,9 +187,11 @@ class _Script:
                                     - (clock.now_ms() - now) / 1000))
         if hit_box:
             self.summary.hits[hit_box] += 1
-        # Wait briefly for the wearer's jacket to report the release.
-        for _ in range(40):
-            if any(r.kind in ("off", "stop") for r in self.records[first_record:]):
+        # Wait briefly for the wearer's jacket to report the release (a tracked stroke may
+        # cross into a neighbouring box first: that box's "off" is not the release).
+        for _ in range(60):
+            if any(r.kind in ("off", "stop") for r in self.records[first_record:]) and \
+                    not any(level > 0 for level in self.wearer.motor_levels()):
                 break
             await asyncio.sleep(0.005)
         ons = [r for r in self.records[first_record:] if r.kind == "on"]

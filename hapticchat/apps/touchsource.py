@@ -5,14 +5,15 @@ position and the image A's screen shows (B's live frame, letterboxed) and return
 sample or None when nothing is observed. `TrackedSensor` (the default, `--touch tracker`) is the
 real pipeline: it renders the synthetic touch camera's image of the finger over the displayed
 content and runs the tracker (`tracker.method` via `make_tracker`) on it, after calibrating once
-exactly as a user would (the triangle pattern, then the paper's two reference touches on a black
-screen). `RendererTruthSensor` (`--touch truth`) returns the renderer's ground truth, for
+exactly as a user would (the triangle pattern, then the paper's two reference touches on a
+mid-grey screen). `RendererTruthSensor` (`--touch truth`) returns the renderer's ground truth, for
 machines too slow to render. Both run in a worker thread; rendering is the slow part.
 
-The demo's touch camera (`demo_scene`): 640×360 with a 90° horizontal field of view, 20 mm above
-the top border and 22 mm in front of the glass, axis parallel to the screen. The default webcam
-(60°, 33 mm out) sees only the lower part of the screen; this pose sees B's face near the top of
-the video and both shoulder boxes, and renders in ~40 ms.
+The demo's touch camera (`demo_scene`): 640×360 with a 62° horizontal field of view, on a short
+stalk 80 mm above the top border of the displayed area and 45 mm in front of the glass, axis
+parallel to the screen. The default webcam (20 mm up, 33 mm out) sees only the lower part of the
+screen; this pose sees B's face near the top of the video and both shoulder boxes, keeps the
+paper's far reference (22H/30) long enough in the image to calibrate, and renders in ~30 ms.
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ __all__ = [
     "letterboxed",
 ]
 
-DEMO_CAMERA_TEXT = "640x360, 90 deg FOV, 20 mm above the top border, 22 mm out, pitch 0"
+DEMO_CAMERA_TEXT = "640x360, 62 deg FOV, 80 mm above the top border, 45 mm out, pitch 0"
 DEMO_SKIN = "light-medium"
 
 
@@ -68,8 +69,8 @@ class TouchSensor(Protocol):
 
 def demo_scene(screen: ScreenSettings) -> SceneSpec:
     """The demo's touch camera and room (a bright room: the finger stands out from the video)."""
-    camera = CameraModel.default_for(screen, width_px=640, height_px=360, hfov_deg=90.0,
-                                     e_mm=20.0, z_mm=22.0)
+    camera = CameraModel.default_for(screen, width_px=640, height_px=360, hfov_deg=62.0,
+                                     e_mm=80.0, z_mm=45.0)
     return SceneSpec.default_for(screen, camera=camera, ambient=0.8)
 
 
@@ -98,6 +99,9 @@ class TrackedSensor:
         self.renderer = Renderer(demo_scene(screen))
         self.rng = np.random.default_rng(seed)
         black = load_background("black", screen)
+        # References on a mid-grey screen: on black the screen barely lights the fingertip (the
+        # lengths come out short), on white its mirror image merges with it (too long).
+        grey = load_background("grey", screen)
         triangle = self.renderer.render(triangle_pattern(screen), None, self.rng).image
         refs = []
         # The paper's references: the midline at H/3, and 101 px right of it at 22H/30.
@@ -105,7 +109,7 @@ class TrackedSensor:
                            (screen.width_mm / 2 + 101.0 * (screen.width_px / 1280.0)
                             * screen.mm_per_px_x, 22 * screen.height_mm / 30)):
             finger = dataclasses.replace(_finger(x_mm, y_mm), elevation_deg=10.0)
-            image = self.renderer.render(black, finger, self.rng).image
+            image = self.renderer.render(grey, finger, self.rng).image
             refs.append(ReferenceCapture(image, x_mm / screen.mm_per_px_x,
                                          y_mm / screen.mm_per_px_y))
         self.calibration = calibrate(triangle, refs, screen, config.tracker)

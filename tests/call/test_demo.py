@@ -10,8 +10,11 @@ import sys
 import numpy as np
 import pytest
 
+from hapticchat.apps.callparts import frame_to_screen, screen_to_frame
+from hapticchat.apps.demo import DEFAULT_BOXES, _stroke_points
 from hapticchat.apps.media import demo_clip
 from hapticchat.apps.touchsource import TrackedSensor
+from hapticchat.body import BodyRegions
 from hapticchat.paths import project_root
 from hapticchat.settings import Config
 
@@ -39,40 +42,54 @@ def test_demo_truth_json_hits_every_scripted_box_and_moves_video_both_ways() -> 
     assert "renderer truth" in result.stderr and "Traceback" not in result.stderr
 
 
-def test_tracked_sensor_locates_the_face_stroke_within_15_mm() -> None:
-    """The real pipeline: render the finger over B's letterboxed frame, track it."""
+def test_tracked_sensor_hits_each_scripted_box_within_15_mm() -> None:
+    """The real pipeline: render the finger over B's letterboxed frame and track it."""
     config = Config()
     sensor = TrackedSensor(config)
     frame = demo_clip().read()
     assert frame is not None
-    errors = []
-    for x_mm, y_mm in ((180.0, 70.0), (170.0, 80.0), (190.0, 85.0)):  # on the face
-        sensed = sensor.sense("move", x_mm, y_mm, 0.0, frame.image)
-        assert sensed is not None
-        assert sensed.error_mm is not None
-        errors.append(sensed.error_mm)
-        assert np.hypot(sensed.x_mm - x_mm, sensed.y_mm - y_mm) == pytest.approx(sensed.error_mm)
-    assert max(errors) < 15.0, errors
+    layout = BodyRegions(config.body).process(frame.image, 0.0)
+    assert layout is not None
+    h_px, w_px = frame.image.shape[:2]
+    for box_id in DEFAULT_BOXES:
+        errors, hits = [], 0
+        for progress in (0.0, 0.25, 0.5, 0.75):
+            fx, fy = _stroke_points(layout, box_id, progress)
+            x_mm, y_mm = frame_to_screen(fx, fy, config.screen, w_px, h_px)
+            sensed = sensor.sense("move", x_mm, y_mm, 0.0, frame.image)
+            assert sensed is not None and sensed.error_mm is not None
+            assert np.hypot(sensed.x_mm - x_mm, sensed.y_mm - y_mm) == pytest.approx(
+                sensed.error_mm)
+            errors.append(sensed.error_mm)
+            point = screen_to_frame(sensed.x_mm, sensed.y_mm, config.screen, w_px, h_px)
+            hit = layout.hit(*point) if point is not None else None
+            hits += hit is not None and hit.box_id == box_id
+        assert float(np.median(errors)) < 15.0, (box_id, errors)
+        assert hits >= 2, (box_id, errors)
 
 
-def test_demo_tracked_prints_error_per_stroke_and_hits_the_face() -> None:
-    result = _demo("--duration", "4")
+def test_demo_tracked_prints_error_per_stroke() -> None:
+    result = _demo("--duration", "3")
     assert "tracker (paper) on the rendered touch camera" in result.stderr, result.stderr
     lines = result.stdout.strip().splitlines()
-    face = re.compile(r"touch \d+\.\d,\d+\.\d mm \((\d+\.\d) mm from true\) -> box 00 \(face\) "
-                      r"-> no motor under that box in vest-10")
-    matches = [m for line in lines if (m := face.fullmatch(line))]
-    assert matches, result.stdout
-    # The scripted face strokes (a shoulder stroke the tracker pulls onto the face is ~30 mm off).
-    assert sum(float(m.group(1)) < 15.0 for m in matches) >= 1, result.stdout
+    stroke = re.compile(r"touch \d+\.\d,\d+\.\d mm \((\d+\.\d) mm from true\) -> box \d\d "
+                        r"\([a-z ]+\) -> (motors \d+(,\d+)* on … off, \d+\.\d ms|no motor under "
+                        r"that box in vest-10)")
+    matches = [m for line in lines if (m := stroke.fullmatch(line))]
+    assert len(matches) == len([line for line in lines if line.startswith("touch ")]) >= 2, \
+        result.stdout
+    # The face stroke comes first; the tracker puts it within a few millimetres.
+    assert float(matches[0].group(1)) < 15.0, result.stdout
     assert lines[-1].startswith("summary: ")
 
 
-@pytest.mark.xfail(strict=True, reason="the paper tracker follows the finger into B's face "
-                   "when it touches a shoulder (~30 mm off): shoulder boxes are missed")
 def test_demo_tracked_json_hits_every_scripted_box() -> None:
     result = _demo("--duration", "6", "--json")
+    assert result.returncode == 0, result.stderr
     summary = json.loads(result.stdout.strip().splitlines()[-1])
+    assert set(summary) == KEYS
     assert summary["touch_source"] == "tracker"
     assert {"00", "01", "05"} <= set(summary["hits"]), summary
-    assert result.returncode == 0
+    assert 0 < summary["touch_error_mm"]["p50"] < 15.0, summary
+    assert summary["touch_error_mm"]["p50"] <= summary["touch_error_mm"]["p95"]
+    assert summary["dropped_messages"] == 0 and summary["errors"] == 0
