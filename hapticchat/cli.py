@@ -82,6 +82,29 @@ def _run_config_check(args: argparse.Namespace, config: Config) -> int:
     return 0
 
 
+# --- draw --------------------------------------------------------------------------------------
+
+
+def _add_draw(subparsers: Subparsers) -> None:
+    draw = _command(subparsers, "draw",
+                    "the drawing app: touch Start, draw, Save PNG (the paper's §4.3.2)")
+    draw.add_argument("--out", type=Path, default=Path("drawing.png"), metavar="PNG",
+                      help="where Save PNG writes the drawing (default: drawing.png)")
+    draw.add_argument("--calib", type=Path, metavar="FILE",
+                      help="touch calibration from `hapticchat calibrate`: draw with the webcam")
+    draw.add_argument("--camera", metavar="N",
+                      help="touch camera (device index, video file or `synthetic`) with --calib")
+    draw.add_argument("--duration", type=float, metavar="S", help="quit after S seconds")
+    draw.set_defaults(run=_run_draw)
+
+
+def _run_draw(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.draw import run_draw
+
+    return run_draw(config, out=args.out, calib=args.calib, camera=args.camera,
+                    duration_s=args.duration)
+
+
 # --- bench: every benchmark adds its `_add_bench_X` to _BENCH --------------------------------
 
 _BENCH: tuple[Callable[[Subparsers], None], ...] = ()
@@ -97,7 +120,7 @@ def _add_bench(subparsers: Subparsers) -> None:
 
 # --- front -------------------------------------------------------------------------------------
 
-_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config, _add_bench)
+_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (_add_config, _add_draw, _add_bench)
 
 
 def build_parser() -> argparse.ArgumentParser:
