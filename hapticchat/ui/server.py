@@ -91,6 +91,8 @@ class UIServer:
         self._sending: set[asyncio.Future[None]] = set()
         self._consent: asyncio.Future[bool] | None = None
         self._status_task: asyncio.Task[None] | None = None
+        self._drawn_seq = 0
+        self._drawn = asyncio.Event()
         self.invalid_messages = 0
 
     # --- lifecycle --------------------------------------------------------------------------
@@ -197,6 +199,17 @@ class UIServer:
             self._consent = None
             self.publish("consent_done", {})
 
+    async def wait_drawn(self, seq: int, *, timeout_s: float = 10.0) -> bool:
+        """Wait until a page has drawn frame `seq` (or a later one); False on timeout."""
+        deadline = clock.now_ms() + timeout_s * 1000.0
+        while self._drawn_seq < seq:
+            remaining_s = (deadline - clock.now_ms()) / 1000.0
+            if remaining_s <= 0:
+                return False
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(self._drawn.wait(), remaining_s)
+        return True
+
     # --- HTTP and WebSocket -----------------------------------------------------------------
 
     async def _index(self, request: web.Request) -> web.StreamResponse:
@@ -232,6 +245,10 @@ class UIServer:
         elif message.kind == "ack":
             sent = page.sent.pop(message.seq, None)
             frame = self.frames.find(message.seq)
+            if message.seq > self._drawn_seq:
+                self._drawn_seq = message.seq
+                drawn, self._drawn = self._drawn, asyncio.Event()
+                drawn.set()
             if sent is not None:
                 now = clock.now_ms()
                 self._shown.append(now)

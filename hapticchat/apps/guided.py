@@ -1,0 +1,177 @@
+"""The machinery of the guided full-screen flows (`calibrate` live, `record`).
+
+A flow shows screen images on the calibration page (`ScreenDisplay`: the page draws them over
+the whole view, and listeners such as the synthetic touch camera learn what is displayed), reads
+the touch camera off the event loop, streams a small preview of it with the detected border,
+waits for the page's buttons, and waits for a finger to rest on a dot: first the finger must be
+lifted (so the previous dot's touch is never reused), then the observation must be steady for
+N frames (`Steadiness`). Frames taken before the page drew the new screen are discarded.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import base64
+import contextlib
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import cv2
+import numpy as np
+
+from hapticchat import clock
+from hapticchat.errors import CameraError
+from hapticchat.settings import ScreenSettings
+from hapticchat.sources import CapturedFrame, FrameSource
+from hapticchat.ui.screens import ScreenPoint, Steadiness
+from hapticchat.ui.server import ControlEvent, UIServer
+from hapticchat.ui.view import ViewFrame
+
+__all__ = ["Button", "GuidedFlow", "ScreenDisplay", "ShownListener"]
+
+ShownListener = Callable[[np.ndarray, ScreenPoint | None], None]
+Observe = Callable[[CapturedFrame], tuple[float, float] | None]
+
+
+@dataclass(frozen=True)
+class Button:
+    name: str
+    label: str
+    primary: bool = False
+
+
+class ScreenDisplay:
+    """Puts screen images on the page; `listeners` hear what is shown (and which dot)."""
+
+    def __init__(self, server: UIServer, screen: ScreenSettings) -> None:
+        self.server = server
+        self.screen = screen
+        self.listeners: list[ShownListener] = []
+        self.image: np.ndarray = np.zeros((screen.height_px, screen.width_px, 3), np.uint8)
+        self.dot: ScreenPoint | None = None
+        self._index = 0
+
+    def show(self, image: np.ndarray, dot: ScreenPoint | None = None) -> int:
+        self.image, self.dot = image, dot
+        self._index += 1
+        seq = self.server.frames.put(ViewFrame(image, clock.now_ms(), self._index))
+        for listener in self.listeners:
+            listener(image, dot)
+        return seq
+
+
+class GuidedFlow:
+    """Steps, buttons, camera frames and the steady-finger wait shared by the flows."""
+
+    settle_frames = 2
+    preview_interval_ms = 250.0
+
+    def __init__(self, server: UIServer, camera: FrameSource, screen: ScreenSettings, *,
+                 steps: Sequence[str], steady_frames: int = 6) -> None:
+        self.server = server
+        self.camera = camera
+        self.screen = screen
+        self.display = ScreenDisplay(server, screen)
+        self.steps = list(steps)
+        self.steady_frames = steady_frames
+        self.controls: asyncio.Queue[ControlEvent] = asyncio.Queue()
+        self.border_v_px: float | None = None
+        self._last_step: dict[str, Any] = {}
+        self._preview_ms = -1e9
+
+    # --- the page ---------------------------------------------------------------------------
+
+    def on_control(self, event: ControlEvent) -> None:
+        """The UI server's control sink."""
+        if event.name == "sync":
+            if self._last_step:
+                self.server.publish("calib", self._last_step)
+            return
+        self.controls.put_nowait(event)
+
+    def step(self, name: str, title: str, text: str, *, buttons: Iterable[Button] = (),
+             panel: bool = True, show_preview: bool = False, hint: str = "",
+             error: bool = False, results: Sequence[Mapping[str, Any]] | None = None) -> None:
+        message = {
+            "step": name, "index": self.steps.index(name), "count": len(self.steps),
+            "title": title, "text": text, "panel": panel, "show_preview": show_preview,
+            "hint": hint, "error": error, "results": None if results is None else list(results),
+            "buttons": [{"name": b.name, "label": b.label, "primary": b.primary}
+                        for b in buttons],
+        }
+        self._last_step = message
+        self.server.publish("calib", message)
+
+    async def button(self, *names: str) -> str:
+        """Wait for one of the named buttons."""
+        while True:
+            event = await self.controls.get()
+            if event.name in names:
+                return event.name
+
+    # --- the camera -------------------------------------------------------------------------
+
+    async def frame(self) -> CapturedFrame:
+        frame = await asyncio.to_thread(self.camera.read)
+        if frame is None:
+            raise CameraError("touch camera: the stream ended; check the camera and start again")
+        self.preview(frame)
+        return frame
+
+    async def show(self, image: np.ndarray, dot: ScreenPoint | None = None) -> None:
+        """Display a screen and return once the camera sees it (page drawn, frames settled)."""
+        seq = self.display.show(image, dot)
+        await self.server.wait_drawn(seq)
+        for _ in range(self.settle_frames):
+            await self.frame()
+
+    def preview(self, frame: CapturedFrame, *, force: bool = False) -> None:
+        now = clock.now_ms()
+        if not force and now - self._preview_ms < self.preview_interval_ms:
+            return
+        self._preview_ms = now
+        image = frame.image
+        scale = 440.0 / image.shape[1]
+        small = cv2.resize(image, (440, max(1, round(image.shape[0] * scale))),
+                           interpolation=cv2.INTER_AREA)
+        caption = "touch camera"
+        if self.border_v_px is not None:
+            row = round(self.border_v_px * scale)
+            cv2.line(small, (0, row), (small.shape[1] - 1, row), (0, 230, 255), 1, cv2.LINE_AA)
+            caption = f"touch camera · bottom border at row {self.border_v_px:.1f}"
+        ok, jpeg = cv2.imencode(".jpg", small, [cv2.IMWRITE_JPEG_QUALITY, 75])
+        if ok:
+            self.server.publish("preview", {"jpeg": base64.b64encode(jpeg.tobytes()).decode(),
+                                            "caption": caption})
+
+    async def rest_on_dot(self, observe: Observe, *, tolerance_px: float = 2.0,
+                          timeout_s: float | None = None,
+                          on_wait: Callable[[str], None] | None = None,
+                          ) -> tuple[CapturedFrame, tuple[float, float]] | None:
+        """Wait for a lift, then for N steady observations; the last frame and the median.
+
+        None on timeout (the user could not reach the dot) or when the page's "skip" is pressed.
+        """
+        rule = Steadiness(frames=self.steady_frames, tolerance_px=tolerance_px)
+        lifted = False
+        deadline = None if timeout_s is None else clock.now_ms() + timeout_s * 1000.0
+        said = ""
+        while deadline is None or clock.now_ms() < deadline:
+            with contextlib.suppress(asyncio.QueueEmpty):
+                if self.controls.get_nowait().name == "skip":
+                    return None
+            frame = await self.frame()
+            point = observe(frame)
+            rule.feed(point)
+            lifted = lifted or rule.lifted
+            if not lifted:
+                status = "Lift your finger…"
+            elif rule.steady:
+                return frame, rule.median
+            else:
+                status = "Hold still…" if point is not None else "Touch the dot and hold still"
+            if on_wait is not None and status != said:
+                said = status
+                on_wait(status)
+        return None
