@@ -22,10 +22,11 @@ import numpy as np
 from hapticchat import clock
 from hapticchat.settings import ScreenSettings
 from hapticchat.sources import CapturedFrame, FrameSource
+from hapticchat.touch.border_watch import BorderWatch
 from hapticchat.touch.events import TouchEvent, TouchSample, TouchStateMachine
 from hapticchat.ui.server import UIServer
 
-__all__ = ["CameraTouches", "Locator", "ui_touch_sink"]
+__all__ = ["CameraTouches", "Locator", "border_warning", "ui_touch_sink"]
 
 _log = logging.getLogger(__name__)
 
@@ -58,6 +59,30 @@ def ui_touch_sink(server: UIServer, screen: ScreenSettings) -> EventSink:
         server.submit_touch(event.phase, event.x_px, event.y_px, screen.width_px,
                             screen.height_px, source="camera")
     return sink
+
+
+MOVED_WARNING = "The touch camera moved since calibration: touches may land wrong."
+
+
+def border_warning(server: UIServer, border_v_px: float, *,
+                   every_n_frames: int = 5) -> FrameHook:
+    """A frame hook that watches the border and shows (or clears) the call view's warning.
+
+    Runs on the camera thread; the status change is handed to the event loop.
+    """
+    watch = BorderWatch(border_v_px)
+    loop = asyncio.get_running_loop()
+    shown = [False]
+
+    def hook(frame: CapturedFrame) -> None:
+        if frame.index % every_n_frames:
+            return
+        watch.update(frame.image)
+        if watch.moved != shown[0]:
+            shown[0] = watch.moved
+            text = f"{MOVED_WARNING} (border {watch.shift_px:+.0f} px)" if watch.moved else ""
+            loop.call_soon_threadsafe(lambda: server.set_status(warning=text))
+    return hook
 
 
 class CameraTouches:
