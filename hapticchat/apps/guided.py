@@ -13,6 +13,7 @@ from __future__ import annotations
 import asyncio
 import base64
 import contextlib
+from collections import deque
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -28,7 +29,7 @@ from hapticchat.ui.screens import ScreenPoint, Steadiness
 from hapticchat.ui.server import ControlEvent, UIServer
 from hapticchat.ui.view import ViewFrame
 
-__all__ = ["Button", "GuidedFlow", "ScreenDisplay", "ShownListener"]
+__all__ = ["Button", "GuidedFlow", "Observe", "ScreenDisplay", "ShownListener"]
 
 ShownListener = Callable[[np.ndarray, ScreenPoint | None], None]
 Observe = Callable[[CapturedFrame], tuple[float, float] | None]
@@ -149,11 +150,16 @@ class GuidedFlow:
                           timeout_s: float | None = None,
                           on_wait: Callable[[str], None] | None = None,
                           ) -> tuple[CapturedFrame, tuple[float, float]] | None:
-        """Wait for a lift, then for N steady observations; the last frame and the median.
+        """Wait for a lift, then for N steady observations.
 
-        None on timeout (the user could not reach the dot) or when the page's "skip" is pressed.
+        Returns a capture and the median of the N observations (for a measurement). The capture
+        is the mean of the N steady frames, which averages the sensor's noise away (the finger
+        rests, so it hardly blurs), stamped with the last frame's time and index. None on timeout
+        (the user could not reach the dot) or when the page's "skip" is pressed.
         """
         rule = Steadiness(frames=self.steady_frames, tolerance_px=tolerance_px)
+        recent: deque[tuple[CapturedFrame, tuple[float, float] | None]] = deque(
+            maxlen=self.steady_frames)
         lifted = False
         deadline = None if timeout_s is None else clock.now_ms() + timeout_s * 1000.0
         said = ""
@@ -164,11 +170,15 @@ class GuidedFlow:
             frame = await self.frame()
             point = observe(frame)
             rule.feed(point)
+            recent.append((frame, point))
             lifted = lifted or rule.lifted
             if not lifted:
                 status = "Lift your finger…"
             elif rule.steady:
-                return frame, rule.median
+                mean = np.mean([f.image for f, _ in recent], axis=0)
+                capture = CapturedFrame(np.round(mean).astype(np.uint8), frame.t_ms,
+                                        frame.index)
+                return capture, rule.median
             else:
                 status = "Hold still…" if point is not None else "Touch the dot and hold still"
             if on_wait is not None and status != said:

@@ -55,10 +55,15 @@ def reference_points(screen: ScreenSettings) -> tuple[ScreenPoint, ScreenPoint]:
 
 
 def verification_points(screen: ScreenSettings) -> tuple[ScreenPoint, ...]:
-    """Five dots spread over the lower screen, where the camera on the top bezel sees them."""
+    """Five dots between the two references' rows (1/3 and 22/30 of the height).
+
+    That is the band the paper's two references calibrate, where the call view's body boxes
+    usually are; below it the finger is only a few pixels long in the camera and the vertical
+    error grows (docs/ui.md gives numbers), so it is verified separately by `hapticchat bench`.
+    """
     w, h = screen.width_px, screen.height_px
     return tuple(ScreenPoint(fx * w, fy * h) for fx, fy in (
-        (0.50, 0.50), (0.38, 0.68), (0.62, 0.68), (0.30, 0.86), (0.70, 0.86)))
+        (0.50, 0.45), (0.40, 0.58), (0.60, 0.58), (0.35, 0.70), (0.65, 0.70)))
 
 
 def dot_screen(screen: ScreenSettings, point: ScreenPoint | None, *,

@@ -36,10 +36,12 @@ def test_reference_points_are_the_papers() -> None:
     assert laptop.x_px == pytest.approx(800 + 101 * 1600 / 1280)
 
 
-def test_verification_dots_are_five_distinct_points_in_the_lower_screen() -> None:
+def test_verification_dots_are_five_distinct_points_between_the_references() -> None:
     points = verification_points(SCREEN)
+    first, second = reference_points(SCREEN)
     assert len({(p.x_px, p.y_px) for p in points}) == 5
-    assert all(p.y_px >= SCREEN.height_px / 2 for p in points)
+    assert all(first.y_px < p.y_px < second.y_px for p in points)
+    assert len({p.x_px < SCREEN.width_px / 2 for p in points}) == 2  # both halves
 
 
 def test_dot_screen_draws_the_dot_where_asked() -> None:
