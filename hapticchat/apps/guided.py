@@ -175,7 +175,7 @@ class GuidedFlow:
             if not lifted:
                 status = "Lift your finger…"
             elif rule.steady:
-                mean = np.mean([f.image for f, _ in recent], axis=0)
+                mean = np.stack([f.image for f, _ in recent]).astype(np.float32).mean(axis=0)
                 capture = CapturedFrame(np.round(mean).astype(np.uint8), frame.t_ms,
                                         frame.index)
                 return capture, rule.median

@@ -168,17 +168,19 @@ class UIServer:
         if seq is None:
             seq = latest[0] if latest else 0
         frame = self.frames.find(seq)
-        point = box = index = layout = None
+        point = hit = index = layout = None
         if frame is not None:
             height_px, width_px = frame.image.shape[:2]
             point = fit(view_w_px, view_h_px, width_px, height_px).to_frame(x_px, y_px)
             layout, index = frame.layout, frame.index
             if point.inside:
-                box = hit_box(layout, point.fx, point.fy)
+                hit = hit_box(layout, point.fx, point.fy)
+        box = None if hit is None else hit.box_id
         touch = ScreenTouch(phase, x_px, y_px, view_w_px, view_h_px,  # type: ignore[arg-type]
-                            clock.now_ms(), source, point, box, index, layout)
+                            clock.now_ms(), source, point, box, index, layout, hit)
         self.publish("touch", {
             "phase": phase, "x": x_px / view_w_px, "y": y_px / view_h_px, "box": box,
+            "label": None if hit is None else hit.box.label,
             "fx": None if point is None else point.fx, "fy": None if point is None else point.fy,
             "source": source,
         })

@@ -4,20 +4,21 @@ The app hands the UI `ViewFrame`s (a BGR image, its time, its index and the body
 on that very frame) through a `LatestFrame` slot, which keeps only the newest: a slow page skips
 frames instead of queueing them. Touches, from the page's mouse or touch screen or from the
 webcam tracker, come back as `ScreenTouch` events in view pixels and frame coordinates, with the
-box hit on the layout of the frame that was on screen. `overlay_of` turns a layout into the
-overlay the page draws; `hit_box` asks a layout which box a frame point is in.
+box hit on the body layout of the frame that was on screen. `overlay_of` turns a layout into
+the overlay the page draws; `hit_box` asks the layout which box a frame point is in.
 """
 
 from __future__ import annotations
 
 import asyncio
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
 
+from hapticchat.body.layout import BodyLayout, Hit
 from hapticchat.ui.letterbox import FramePoint
 
 __all__ = [
@@ -45,7 +46,7 @@ class ViewFrame:
     image: np.ndarray
     t_ms: float
     index: int
-    layout: Any = None
+    layout: BodyLayout | None = None
 
 
 @dataclass(frozen=True)
@@ -57,14 +58,16 @@ class OverlayBox:
     y: float
     w: float
     h: float
+    label: str
 
 
 @dataclass(frozen=True)
 class Overlay:
     boxes: tuple[OverlayBox, ...]
 
-    def to_json(self) -> list[dict[str, float]]:
-        return [{"id": b.id, "x": b.x, "y": b.y, "w": b.w, "h": b.h} for b in self.boxes]
+    def to_json(self) -> list[dict[str, float | int | str]]:
+        return [{"id": b.id, "x": b.x, "y": b.y, "w": b.w, "h": b.h, "label": b.label}
+                for b in self.boxes]
 
 
 @dataclass(frozen=True)
@@ -85,7 +88,8 @@ class ScreenTouch:
     frame: FramePoint | None = None
     box: int | None = None
     frame_index: int | None = None
-    layout: Any = field(default=None, compare=False, repr=False)
+    layout: BodyLayout | None = field(default=None, compare=False, repr=False)
+    hit: Hit | None = field(default=None, compare=False)
 
 
 TouchSink = Callable[[ScreenTouch], None]
@@ -106,30 +110,17 @@ class Status:
                 "muted": self.muted, "warning": self.warning}
 
 
-def overlay_of(layout: Any) -> Overlay | None:
-    """The boxes of a body layout (`hapticchat.body.BodyLayout` or anything with `.boxes`)."""
+def overlay_of(layout: BodyLayout | None) -> Overlay | None:
+    """The face and torso boxes of a body layout as the page draws them."""
     if layout is None:
         return None
-    boxes: Sequence[Any] = getattr(layout, "boxes", ())
-    return Overlay(tuple(
-        OverlayBox(int(b.id), float(b.x), float(b.y), float(b.w), float(b.h)) for b in boxes
-    ))
+    return Overlay(tuple(OverlayBox(b.id, b.x, b.y, b.w, b.h, b.label)
+                         for b in layout.all_boxes))
 
 
-def hit_box(layout: Any, fx: float, fy: float) -> int | None:
-    """The id of the layout's box containing the frame point, or None."""
-    if layout is None:
-        return None
-    hit = layout.hit(fx, fy)
-    if hit is None:
-        return None
-    if isinstance(hit, int):
-        return hit
-    for name in ("box_id", "id"):
-        if hasattr(hit, name):
-            return int(getattr(hit, name))
-    box = getattr(hit, "box", None)
-    return None if box is None else int(getattr(box, "id", box))
+def hit_box(layout: BodyLayout | None, fx: float, fy: float) -> Hit | None:
+    """The layout's hit (box id, position in the box) at a frame point, or None."""
+    return None if layout is None else layout.hit(fx, fy)
 
 
 class LatestFrame:

@@ -4,14 +4,15 @@ a click becomes a touch on the right box, and the page's controls reach the app.
 from __future__ import annotations
 
 import asyncio
-from dataclasses import dataclass
 from typing import Any
 
 import cv2
 import numpy as np
 import pytest
+from skimage import data
 
 from hapticchat import clock
+from hapticchat.body import BodyLayout, BodyRegions
 from hapticchat.settings import UISettings
 from hapticchat.ui.letterbox import fit
 from hapticchat.ui.server import ControlEvent, UIServer
@@ -23,24 +24,14 @@ VIEW_W, VIEW_H = 960, 600
 QUADRANTS = ((40, 40, 220), (40, 200, 40), (220, 80, 30), (200, 200, 200))  # BGR
 
 
-@dataclass(frozen=True)
-class Region:
-    id: int
-    x: float
-    y: float
-    w: float
-    h: float
+ASTRONAUT = np.ascontiguousarray(cv2.cvtColor(data.astronaut(), cv2.COLOR_RGB2BGR))
 
 
-@dataclass(frozen=True)
-class Layout:
-    boxes: tuple[Region, ...]
-
-    def hit(self, fx: float, fy: float) -> int | None:
-        for box in self.boxes:
-            if box.x <= fx < box.x + box.w and box.y <= fy < box.y + box.h:
-                return box.id
-        return None
+def astronaut_layout() -> BodyLayout:
+    """The real pipeline on a real photograph (Haar face, Vitruvian boxes)."""
+    layout = BodyRegions().process(ASTRONAUT, 0.0)
+    assert layout is not None
+    return layout
 
 
 def quadrant_image(width_px: int = 640, height_px: int = 480) -> np.ndarray:
@@ -86,64 +77,70 @@ async def test_frames_render_letterboxed_with_their_colours(page: Any,
         await server.stop()
 
 
-def red_run_centre(line: np.ndarray, expected: float, reach: int = 6) -> float:
-    """Centre of the red stroke pixels within `reach` of `expected` along a pixel line."""
+def stroke_centre(line: np.ndarray, expected: float, colour: str, reach: int = 6) -> float:
+    """Centre of the overlay's stroke pixels within `reach` of `expected` along a pixel line."""
     lo = max(0, round(expected) - reach)
     segment = line[lo:round(expected) + reach + 1].astype(int)
-    red = (segment[:, 2] > 180) & (segment[:, 1] < 90) & (segment[:, 0] < 90)
-    assert red.any(), f"no red stroke near {expected:.1f}"
-    return float(lo + np.flatnonzero(red).mean())
+    b, g, r = segment[:, 0], segment[:, 1], segment[:, 2]
+    if colour == "red":  # #ff2a2a, unlike the orange suit it is drawn over (g well above b)
+        mask = (r > 200) & (g < 70) & (b < 70) & (np.abs(g - b) < 20)
+    else:  # the face's #ffd400
+        mask = (r > 200) & (g > 170) & (b < 80)
+    assert mask.any(), f"no {colour} stroke near {expected:.1f}"
+    return float(lo + np.flatnonzero(mask).mean())
 
 
 async def test_overlay_boxes_sit_where_the_python_layout_says(page: Any,
                                                              ui_settings: UISettings) -> None:
-    layout = Layout((
-        Region(1, 0.10, 0.55, 0.16, 0.16), Region(2, 0.26, 0.55, 0.16, 0.16),
-        Region(7, 0.62, 0.40, 0.21, 0.30),
-    ))
+    layout = astronaut_layout()
     frames = LatestFrame()
     server = UIServer(ui_settings, frames=frames)
     url = await server.start()
     try:
-        frames.put(ViewFrame(np.full((480, 640, 3), 90, np.uint8), clock.now_ms(), 0, layout))
+        frames.put(ViewFrame(ASTRONAUT, clock.now_ms(), 0, layout))
         await open_view(page, url)
         shot = await screenshot(page)
-        box = fit(VIEW_W, VIEW_H, 640, 480)
-        for region in layout.boxes:
+        box = fit(VIEW_W, VIEW_H, 512, 512)
+        for region in layout.all_boxes:
+            colour = "yellow" if region.id == 0 else "red"
             x0, y0 = box.to_view(region.x, region.y)
             x1, y1 = box.to_view(region.x + region.w, region.y + region.h)
             row = shot[round((y0 + y1) / 2)]
             column = shot[:, round((x0 + x1) / 2)]
-            # Row at mid-height of the box: left and right edges; column: top and bottom.
-            assert abs(red_run_centre(row, x0) - x0) <= 2.0, region
-            assert abs(red_run_centre(row, x1) - x1) <= 2.0, region
-            assert abs(red_run_centre(column, y0) - y0) <= 2.0, region
-            assert abs(red_run_centre(column, y1) - y1) <= 2.0, region
+            # Mid-height row: the left and right edges; mid-width column: top and bottom.
+            for line, edge in ((row, x0), (row, x1), (column, y0), (column, y1)):
+                assert abs(stroke_centre(line, edge, colour) - edge) <= 2.0, (region.id, edge)
     finally:
         await server.stop()
 
 
-async def test_a_click_on_a_box_is_a_touch_on_that_box(page: Any,
-                                                      ui_settings: UISettings) -> None:
-    layout = Layout((Region(0, 0.40, 0.10, 0.20, 0.30), Region(8, 0.55, 0.55, 0.15, 0.15)))
+async def test_a_click_on_a_shoulder_box_is_a_touch_on_that_box(page: Any,
+                                                                ui_settings: UISettings) -> None:
+    layout = astronaut_layout()
+    shoulder = layout.box(5)
+    assert shoulder.name == "left shoulder"
     touches: list[ScreenTouch] = []
     frames = LatestFrame()
     server = UIServer(ui_settings, frames=frames, on_touch=touches.append)
     url = await server.start()
     try:
-        frames.put(ViewFrame(quadrant_image(), clock.now_ms(), 5, layout))
+        frames.put(ViewFrame(ASTRONAUT, clock.now_ms(), 5, layout))
         await open_view(page, url)
-        x, y = fit(VIEW_W, VIEW_H, 640, 480).to_view(0.625, 0.625)
+        x, y = fit(VIEW_W, VIEW_H, 512, 512).to_view(shoulder.cx, shoulder.cy)
         await page.mouse.click(x, y)
         for _ in range(50):
             if len(touches) >= 2:
                 break
             await asyncio.sleep(0.02)
         assert [t.phase for t in touches] == ["down", "up"]
-        assert all(t.box == 8 and t.frame_index == 5 and t.source == "mouse" for t in touches)
-        assert touches[0].frame is not None
-        assert touches[0].frame.fx == pytest.approx(0.625, abs=0.002)
-        assert touches[0].frame.fy == pytest.approx(0.625, abs=0.002)
+        assert all(t.box == 5 and t.frame_index == 5 and t.source == "mouse" for t in touches)
+        first = touches[0]
+        assert first.frame is not None and first.hit is not None
+        assert (first.frame.fx, first.frame.fy) == pytest.approx(
+            (shoulder.cx, shoulder.cy), abs=0.003)
+        assert (first.hit.u_in_box, first.hit.v_in_box) == pytest.approx((0.5, 0.5), abs=0.03)
+        # The page shows the touched box's number large (Fig. 18).
+        await page.wait_for_function("window.hcView.touch && window.hcView.touch.box === 5")
         # The bars are outside the frame: no box, inside False.
         await page.mouse.click(20, VIEW_H / 2)
         await page.wait_for_timeout(150)

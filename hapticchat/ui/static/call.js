@@ -19,6 +19,10 @@
     const box = Letterbox.fit(view.w, view.h, state.header.width_px, state.header.height_px);
     state.letterbox = box;
     ctx.drawImage(state.bitmap, box.left, box.top, box.width, box.height);
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(box.left, box.top, box.width, box.height);
+    ctx.clip();  // a box reaching past the frame's edge must not paint the letterbox bars
     const boxes = state.header.boxes || [];
     const touched = state.touch && state.touch.phase !== "up" ? state.touch.box : null;
     const unit = Math.max(10, box.height / 40);
@@ -41,6 +45,7 @@
         ctx.fillText(pad(b.id), p[0] + 4, p[1] + 3);
       }
     }
+    ctx.restore();
     if (touched !== null && touched !== undefined) {
       const b = boxes.find(function (x) { return x.id === touched; });
       if (b) {
