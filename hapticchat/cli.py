@@ -218,9 +218,27 @@ def _run_bench_render(args: argparse.Namespace, config: Config) -> int:
     return 0
 
 
+def _add_bench_ui(subparsers: Subparsers) -> None:
+    bench = _command(subparsers, "ui", "call view video path in headless Chromium (fps, latency)")
+    bench.add_argument("--seconds", type=float, default=5.0, help="how long to stream (default 5)")
+    bench.add_argument("--fps", type=float, default=30.0, help="frames put per second (default 30)")
+    bench.add_argument("--chromium", type=Path, default=Path("/usr/bin/chromium"), metavar="PATH",
+                       help="Chromium executable (default /usr/bin/chromium)")
+    bench.add_argument("--json", action="store_true", help="print one JSON line")
+    bench.set_defaults(run=_run_bench_ui)
+
+
+def _run_bench_ui(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.bench_ui import run_bench_ui
+
+    return run_bench_ui(config, chromium=args.chromium, seconds=args.seconds, fps=args.fps,
+                        as_json=args.json)
+
+
 _BENCH: tuple[Callable[[Subparsers], None], ...] = (
     _add_bench_body,
     _add_bench_render,
+    _add_bench_ui,
 )
 
 

@@ -87,6 +87,9 @@ class UIServer:
         self._url = ""
         self._shown: deque[float] = deque(maxlen=60)
         self._latency_ms: deque[float] = deque(maxlen=30)
+        #: Every displayed frame's capture-to-drawn latency (for `hapticchat bench ui`).
+        self.latency_log_ms: deque[float] = deque(maxlen=100_000)
+        self.frames_drawn = 0
         self._encoded: tuple[int, bytes] | None = None
         self._sending: set[asyncio.Future[None]] = set()
         self._consent: asyncio.Future[bool] | None = None
@@ -254,8 +257,10 @@ class UIServer:
             if sent is not None:
                 now = clock.now_ms()
                 self._shown.append(now)
+                self.frames_drawn += 1
                 if frame is not None:
                     self._latency_ms.append(now - frame.t_ms)
+                    self.latency_log_ms.append(now - frame.t_ms)
                 page.acked.set()
         elif message.kind == "touch":
             self.submit_touch(message.phase, message.x_px, message.y_px, message.view_w_px,
