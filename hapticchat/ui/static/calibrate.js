@@ -20,6 +20,9 @@
     const panel = document.getElementById("panel");
     panel.hidden = !m.panel;
     panel.classList.toggle("error", !!m.error);
+    // The first and the last step are read, not touched: a centred card; the others keep to
+    // the top-left corner, clear of the dots and of the camera's view of the screen.
+    panel.classList.toggle("centre", m.step === "start" || !!m.results);
     document.getElementById("title").textContent = m.title;
     document.getElementById("text").textContent = m.text;
     const steps = document.getElementById("steps");
