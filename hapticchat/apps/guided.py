@@ -3,9 +3,10 @@
 A flow shows screen images on the calibration page (`ScreenDisplay`: the page draws them over
 the whole view, and listeners such as the synthetic touch camera learn what is displayed), reads
 the touch camera off the event loop, streams a small preview of it with the detected border,
-waits for the page's buttons, and waits for a finger to rest on a dot: first the finger must be
-lifted (so the previous dot's touch is never reused), then the observation must be steady for
-N frames (`Steadiness`). Frames taken before the page drew the new screen are discarded.
+waits for the page's buttons, and waits for a finger to rest on a dot: first the finger must
+leave the previous dot (a few frames without it, or seen far from where it last rested), so the
+previous touch is never reused; then the observation must be steady for N frames
+(`Steadiness`). Frames taken before the page drew the new screen are discarded.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 import asyncio
 import base64
 import contextlib
+import math
 from collections import deque
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -80,6 +82,7 @@ class GuidedFlow:
         self.border_v_px: float | None = None
         self._last_step: dict[str, Any] = {}
         self._preview_ms = -1e9
+        self._rested: dict[str, tuple[float, float]] = {}
 
     # --- the page ---------------------------------------------------------------------------
 
@@ -146,11 +149,14 @@ class GuidedFlow:
             self.server.publish("preview", {"jpeg": base64.b64encode(jpeg.tobytes()).decode(),
                                             "caption": caption})
 
-    async def rest_on_dot(self, observe: Observe, *, tolerance_px: float = 2.0,
-                          timeout_s: float | None = None,
+    async def rest_on_dot(self, observe: Observe, *, tolerance_px: float = 4.0,
+                          space: str = "camera", timeout_s: float | None = None,
                           on_wait: Callable[[str], None] | None = None,
                           ) -> tuple[CapturedFrame, tuple[float, float]] | None:
-        """Wait for a lift, then for N steady observations.
+        """Wait for a lift, then for N steady observations (within `tolerance_px`).
+
+        The default suits fingertips in camera pixels: the paper's tip (the midpoint of the
+        lowest finger row) wobbles by ±3 px between frames of a resting finger.
 
         Returns a capture and the median of the N observations (for a measurement). The capture
         is the mean of the N steady frames, which averages the sensor's noise away (the finger
@@ -160,7 +166,9 @@ class GuidedFlow:
         rule = Steadiness(frames=self.steady_frames, tolerance_px=tolerance_px)
         recent: deque[tuple[CapturedFrame, tuple[float, float] | None]] = deque(
             maxlen=self.steady_frames)
-        lifted = False
+        absent, left = 0, False
+        previous = self._rested.get(space)
+        far_px = 10.0 * tolerance_px
         deadline = None if timeout_s is None else clock.now_ms() + timeout_s * 1000.0
         said = ""
         while deadline is None or clock.now_ms() < deadline:
@@ -171,13 +179,21 @@ class GuidedFlow:
             point = observe(frame)
             rule.feed(point)
             recent.append((frame, point))
-            lifted = lifted or rule.lifted
-            if not lifted:
+            # Left the previous dot: `frames_absent` frames without a finger since the dot
+            # appeared (not necessarily in a row: an odd false detection must not hold the
+            # flow up), or the finger seen far from where it rested last time.
+            if point is None:
+                absent += 1
+            elif previous is not None and math.dist(point, previous) > far_px:
+                left = True
+            left = left or absent >= rule.frames_absent
+            if not left:
                 status = "Lift your finger…"
             elif rule.steady:
                 mean = np.stack([f.image for f, _ in recent]).astype(np.float32).mean(axis=0)
                 capture = CapturedFrame(np.round(mean).astype(np.uint8), frame.t_ms,
                                         frame.index)
+                self._rested[space] = rule.median
                 return capture, rule.median
             else:
                 status = "Hold still…" if point is not None else "Touch the dot and hold still"
