@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-__all__ = ["BUTTONS", "Button", "Drawing", "Stroke"]
+__all__ = ["BOARD_BGR", "BUTTONS", "INK_BGR", "Button", "Drawing", "Stroke"]
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,10 @@ class Button:
         return {"name": self.name, "label": self.label, "x": self.x, "y": self.y,
                 "w": self.w, "h": self.h}
 
+
+#: The page's colours (static/draw.js): a dark board, so the paper's tracker sees the finger.
+BOARD_BGR = (23, 19, 16)
+INK_BGR = (255, 216, 143)
 
 BUTTONS: tuple[Button, ...] = (
     Button("start", "Start", 0.20, 0.80, 0.13, 0.09),
@@ -109,15 +113,15 @@ class Drawing:
                 "strokes": [[list(p) for p in s.points] for s in self.strokes]}
 
     def render(self, width_px: int, height_px: int, *, line_px: int = 4) -> np.ndarray:
-        """The strokes on white as a BGR image (the saved PNG)."""
-        image = np.full((height_px, width_px, 3), 255, np.uint8)
+        """The strokes as the page shows them, as a BGR image (the saved PNG)."""
+        image = np.full((height_px, width_px, 3), BOARD_BGR, np.uint8)
         scale = np.array([width_px, height_px], np.float64)
         for stroke in self.strokes:
             points = np.round(np.array(stroke.points) * scale * 16).astype(np.int32)
             if len(points) == 1:
                 centre = (int(points[0][0]), int(points[0][1]))
-                cv2.circle(image, centre, line_px * 8, (110, 40, 20), -1, cv2.LINE_AA, 4)
+                cv2.circle(image, centre, line_px * 8, INK_BGR, -1, cv2.LINE_AA, 4)
             else:
-                cv2.polylines(image, [points.reshape(-1, 1, 2)], False, (110, 40, 20), line_px,
+                cv2.polylines(image, [points.reshape(-1, 1, 2)], False, INK_BGR, line_px,
                               cv2.LINE_AA, 4)
         return image

@@ -13,7 +13,7 @@ import pytest
 
 from hapticchat.apps.draw import DrawApp
 from hapticchat.settings import UISettings
-from hapticchat.ui.drawing import BUTTONS, Drawing
+from hapticchat.ui.drawing import BOARD_BGR, BUTTONS, INK_BGR, Drawing
 
 
 def centre(name: str) -> tuple[float, float]:
@@ -77,9 +77,9 @@ async def test_a_scripted_stroke_appears_on_the_canvas_and_in_the_png(
         for t in (0.3, 0.5, 0.7):  # points well inside the stroke (the smoothing lags the ends)
             x, y = (0.2 + 0.5 * t) * width, (0.2 + 0.4 * t) * height
             patch = shot[int(y) - 4:int(y) + 5, int(x) - 4:int(x) + 5].astype(int)
-            ink = (patch[..., 0] > 90) & (patch[..., 2] < 60)  # #142870 in BGR
+            ink = (patch[..., 0] > 200) & (patch[..., 2] > 110)  # #8fd8ff
             assert ink.any(), (t, patch[4, 4])
-        assert (shot[int(0.7 * height), int(0.2 * width)] > 240).all()  # off the stroke: paper
+        assert (shot[int(0.7 * height), int(0.2 * width)] < 30).all()  # off the stroke: board
         await tap("save")
         for _ in range(100):
             if app.saved:
@@ -88,8 +88,8 @@ async def test_a_scripted_stroke_appears_on_the_canvas_and_in_the_png(
         png = cv2.imread(str(out))
         assert png.shape == (800, 1280, 3)
         x, y = int((0.2 + 0.25) * 1280), int((0.2 + 0.2) * 800)
-        assert (png[y - 4:y + 5, x - 4:x + 5] < 200).any()
-        assert (png[int(0.7 * 800), int(0.2 * 1280)] == 255).all()
+        assert (png[y - 4:y + 5, x - 4:x + 5] == INK_BGR).all(axis=-1).any()
+        assert tuple(png[int(0.7 * 800), int(0.2 * 1280)]) == BOARD_BGR
         await tap("clear")
         await page.wait_for_function("window.hcDraw.strokes.length === 0", timeout=3000)
     finally:

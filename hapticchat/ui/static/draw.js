@@ -6,14 +6,15 @@
   const canvas = document.getElementById("ink");
   const state = { strokes: [], buttons: [], drawing: false };
   window.hcDraw = state;
+  const BOARD = "#101317", INK = "#8fd8ff";  // the same colours as Drawing.render in Python
 
   function redraw() {
     const view = HC.fitCanvas(canvas);
     const ctx = view.ctx;
-    ctx.fillStyle = "#fbfbf8";
+    ctx.fillStyle = BOARD;
     ctx.fillRect(0, 0, view.w, view.h);
-    ctx.strokeStyle = "#142870";
-    ctx.fillStyle = "#142870";
+    ctx.strokeStyle = INK;
+    ctx.fillStyle = INK;
     ctx.lineWidth = 4;
     ctx.lineCap = "round";
     ctx.lineJoin = "round";
