@@ -4,7 +4,7 @@ A flow shows screen images on the calibration page (`ScreenDisplay`: the page dr
 the whole view, and listeners such as the synthetic touch camera learn what is displayed), reads
 the touch camera off the event loop, streams a small preview of it with the detected border,
 waits for the page's buttons, and waits for a finger to rest on a dot: first the finger must
-leave the previous dot (a few frames without it, or seen far from where it last rested), so the
+leave the previous dot (a frame without it, or seen far from where it last rested), so the
 previous touch is never reused; then the observation must be steady for N frames
 (`Steadiness`). Frames taken before the page drew the new screen are discarded.
 """
@@ -179,14 +179,15 @@ class GuidedFlow:
             point = observe(frame)
             rule.feed(point)
             recent.append((frame, point))
-            # Left the previous dot: `frames_absent` frames without a finger since the dot
-            # appeared (not necessarily in a row: an odd false detection must not hold the
-            # flow up), or the finger seen far from where it rested last time.
+            # Left the previous dot: a frame without a finger since this dot appeared, or the
+            # finger seen far from where it rested last time; nothing to leave before the
+            # first rest. (Not "N frames in a row": a tracker's odd false detection on an empty
+            # screen must not hold the flow up.)
             if point is None:
                 absent += 1
             elif previous is not None and math.dist(point, previous) > far_px:
                 left = True
-            left = left or absent >= rule.frames_absent
+            left = left or absent >= 1 or not self._rested
             if not left:
                 status = "Lift your finger…"
             elif rule.steady:
