@@ -75,7 +75,13 @@
     }
   }
 
-  HC.on("touch", function (t) { state.touch = t; state.touchedAt = performance.now(); draw(); });
+  HC.on("touch", function (t) {
+    state.touch = t; state.touchedAt = performance.now();
+    const el = document.getElementById("st-touch");
+    el.textContent = t.phase === "up" ? "–" : (t.label || "outside the boxes");
+    el.className = t.phase !== "up" && t.box !== null ? "ok" : "";
+    draw();
+  });
   HC.on("consent", function (m) {
     document.getElementById("consent-peer").textContent = m.peer || "Your peer";
     document.getElementById("consent").hidden = false;
