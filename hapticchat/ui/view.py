@@ -64,6 +64,8 @@ class OverlayBox:
 @dataclass(frozen=True)
 class Overlay:
     boxes: tuple[OverlayBox, ...]
+    #: The face was not found on this frame and the layout is held from an earlier one.
+    held: bool = False
 
     def to_json(self) -> list[dict[str, float | int | str]]:
         return [{"id": b.id, "x": b.x, "y": b.y, "w": b.w, "h": b.h, "label": b.label}
@@ -115,7 +117,7 @@ def overlay_of(layout: BodyLayout | None) -> Overlay | None:
     if layout is None:
         return None
     return Overlay(tuple(OverlayBox(b.id, b.x, b.y, b.w, b.h, b.label)
-                         for b in layout.all_boxes))
+                         for b in layout.all_boxes), held=layout.held)
 
 
 def hit_box(layout: BodyLayout | None, fx: float, fy: float) -> Hit | None:

@@ -46,6 +46,7 @@ def encode_frame(seq: int, frame: ViewFrame, overlay: Overlay | None, *,
         "seq": seq, "index": frame.index, "t_ms": frame.t_ms,
         "width_px": width_px, "height_px": height_px,
         "boxes": None if overlay is None else overlay.to_json(),
+        "held": overlay is not None and overlay.held,
     }, separators=(",", ":")).encode()
     return MAGIC + struct.pack(">I", len(header)) + header + jpeg.tobytes()
 

@@ -1,6 +1,7 @@
 """`CallView` in real Chromium: a person jumping between two places on alternate frames, streamed
 at 30 fps; every frame the page draws carries the layout found on that very frame (a layout from
-the neighbouring frame would put the face box 40 px off)."""
+the neighbouring frame would put the face box 80 px off). Frames whose layout is held (the face
+was not detected on them, so the body package keeps the last one) say so and are skipped."""
 
 from __future__ import annotations
 
@@ -42,14 +43,14 @@ async def test_each_drawn_frame_carries_its_own_layout(page: Any,
             let last = -1;
             setInterval(() => {
               const h = original.header;
-              if (h && h.index !== last && h.boxes) {
+              if (h && h.index !== last && h.boxes && !h.held) {
                 last = h.index; window.hcRecord(h.index, h.boxes[0].x);
               }
             }, 5);
         }""")
         shifts: dict[int, int] = {}
         for k in range(45):  # 1.5 s of video
-            dx = 40 * (k % 2)
+            dx = 80 * (k % 2)
             view.submit(shifted(dx), clock.now_ms())
             shifts[view.frames_in] = dx
             await asyncio.sleep(1 / 30)
@@ -59,9 +60,9 @@ async def test_each_drawn_frame_carries_its_own_layout(page: Any,
     assert len(drawn) >= 15, drawn
     xs = np.array([x for _, x in drawn]) * 640
     dxs = np.array([shifts[index] for index, _ in drawn])
-    assert set(dxs) == {0, 40}  # both places were drawn
+    assert set(dxs) == {0, 80}  # both places were drawn
     x0 = np.median(xs[dxs == 0])
-    # Haar boxes jitter by a few pixels between detections; the neighbour's layout would be
-    # 40 px off, so 12 px tells them apart.
-    assert np.abs(xs - (x0 + dxs)).max() <= 12.0, list(zip(dxs, xs, strict=True))
+    # Haar boxes jitter by up to ~16 px between detections (the detector runs at 320 px); the
+    # neighbour's layout would be 80 px off, so 30 px tells them apart.
+    assert np.abs(xs - (x0 + dxs)).max() <= 30.0, list(zip(dxs, xs, strict=True))
     assert view.frames_shown <= view.frames_in

@@ -37,7 +37,10 @@
       }
       ctx.lineWidth = b.id === touched ? 4 : 2;
       ctx.strokeStyle = colour;
+      // A held layout (face lost for a moment) is dashed: the boxes are from an earlier frame.
+      ctx.setLineDash(state.header.held ? [8, 6] : []);
       ctx.strokeRect(p[0], p[1], w, h);
+      ctx.setLineDash([]);
       if (!face && b.id !== touched) {
         ctx.fillStyle = colour;
         ctx.font = "600 " + Math.round(unit) + "px system-ui, sans-serif";

@@ -62,7 +62,12 @@ const HC = (function () {
 
   function setConnection(up) {
     const el = document.getElementById("st-link");
-    if (el) { el.textContent = up ? "UI linked" : "UI reconnecting…"; el.className = up ? "ok" : "bad"; }
+    // A dot while linked (its tooltip says so); words only when something is wrong.
+    if (el) {
+      el.textContent = up ? "●" : "UI reconnecting…";
+      el.title = up ? "linked to the hapticchat app" : "the app is not answering";
+      el.className = up ? "ok" : "bad";
+    }
   }
 
   function field(id, text, cls) {
