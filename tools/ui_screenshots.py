@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT))
 from hapticchat import clock  # noqa: E402
 from hapticchat.apps.draw import DrawApp  # noqa: E402
 from hapticchat.body import BodyRegions  # noqa: E402
-from hapticchat.settings import UISettings  # noqa: E402
+from hapticchat.settings import Config, UISettings  # noqa: E402
 from hapticchat.ui.drawing import BUTTONS  # noqa: E402
 from hapticchat.ui.letterbox import fit  # noqa: E402
 from hapticchat.ui.server import UIServer  # noqa: E402
@@ -128,6 +128,48 @@ async def drawing(browser: Any, tmp: Path) -> None:
         await app.stop()
 
 
+async def calibration(browser: Any, tmp: Path) -> None:
+    from hapticchat.apps.calibrate_live import LiveCalibration
+    from hapticchat.apps.touch_camera import DotFollowingCamera
+
+    config = Config()
+    camera = DotFollowingCamera(config.screen, seed=1)
+    flow: LiveCalibration
+    server = UIServer(UI, on_control=lambda e: flow.on_control(e), page="calibrate.html",
+                      jpeg_quality=95)
+    flow = LiveCalibration(server, camera, config.screen, config.tracker,
+                           out=tmp / "calib.yaml", steady_frames=4)
+    flow.display.listeners.append(camera.shown)
+    url = await server.start()
+    run = asyncio.ensure_future(flow.run())
+    page = await browser.new_page(viewport=VIEW)
+    try:
+        await page.goto(url)
+        await page.wait_for_selector("#btn-start", state="visible")
+        await save(page, "calib-start")
+        await page.click("#btn-start")
+        await page.wait_for_function("window.hcCalib.step && window.hcCalib.step.step === "
+                                     "'triangle' && window.hcCalib.frames > 0")
+        await page.wait_for_timeout(200)
+        await save(page, "calib-triangle")
+        await page.wait_for_selector("#btn-continue", state="visible", timeout=60000)
+        await page.wait_for_timeout(300)
+        await save(page, "calib-border")
+        await page.click("#btn-continue")
+        await page.wait_for_function("window.hcCalib.step.step === 'ref2'", timeout=60000)
+        await page.wait_for_timeout(300)
+        await save(page, "calib-dot")
+        await page.wait_for_selector("#btn-save", state="visible", timeout=120000)
+        await save(page, "calib-verify")
+        await page.click("#btn-save")
+        await asyncio.wait_for(run, 10)
+    finally:
+        if not run.done():
+            run.cancel()
+        await page.close()
+        await server.stop()
+
+
 async def main() -> None:
     from playwright.async_api import async_playwright
 
@@ -139,6 +181,7 @@ async def main() -> None:
             executable_path="/usr/bin/chromium", args=["--no-sandbox"])
         await call_view(browser)
         await drawing(browser, tmp)
+        await calibration(browser, tmp)
         await browser.close()
 
 

@@ -14,8 +14,12 @@ from pathlib import Path
 
 import cv2
 
+from hapticchat.apps.camera_touch import CameraTouches, ui_touch_sink
+from hapticchat.apps.touch_camera import open_touch_camera
+from hapticchat.apps.tracking import load_calibration, tracker_settings
 from hapticchat.errors import UIError
 from hapticchat.settings import Config, UISettings
+from hapticchat.touch.tracker import TouchTracker
 from hapticchat.ui.drawing import Drawing
 from hapticchat.ui.server import ControlEvent, UIServer
 from hapticchat.ui.view import ScreenTouch
@@ -76,15 +80,20 @@ class DrawApp:
         return self.out
 
 
-async def _serve(app: DrawApp, duration_s: float | None) -> None:
+async def _serve(app: DrawApp, duration_s: float | None,
+                 camera: CameraTouches | None = None) -> None:
     url = await app.start()
     print(f"drawing at {url} (Ctrl-C to quit); Save PNG writes {app.out}", file=sys.stderr)
+    if camera is not None:
+        camera.start()
     try:
         if duration_s is None:
             await asyncio.Event().wait()
         else:
             await asyncio.sleep(duration_s)
     finally:
+        if camera is not None:
+            await camera.stop()
         await app.stop()
 
 
@@ -95,5 +104,11 @@ def run_draw(config: Config, *, out: Path, calib: Path | None = None,
         raise UIError("draw: give both --calib FILE and --camera N for webcam touches, or neither")
     app = DrawApp(config.ui, out=out, width_px=config.screen.width_px,
                   height_px=config.screen.height_px)
-    asyncio.run(_serve(app, duration_s))
+    touches = None
+    if calib is not None and camera is not None:
+        calibration = load_calibration(calib)
+        tracker = TouchTracker(calibration, tracker_settings(config))
+        touches = CameraTouches(open_touch_camera(config, camera), tracker,
+                                ui_touch_sink(app.server, config.screen))
+    asyncio.run(_serve(app, duration_s, touches))
     return 0

@@ -1,0 +1,232 @@
+"""`hapticchat record --out DIR`: record a touchset from a real webcam (the paper's evaluation).
+
+The page shows the triangle pattern (captured for the border), the paper's two reference dots,
+then test dots on each chosen background (black, or image files such as chat screenshots); for
+each dot the user rests a finger on it and `frames_per_dot` frames are recorded with the dot as
+the truth, plus one empty frame per background. Everything is written with `TouchsetWriter`, so
+`hapticchat bench accuracy DIR` scores the user's own hardware with the paper's Table 1 rules.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from hapticchat.apps.guided import Button, GuidedFlow
+from hapticchat.apps.tracking import tracker_settings
+from hapticchat.errors import CalibrationError, CameraError, TouchsetError
+from hapticchat.settings import Config, ScreenSettings, TrackerSettings
+from hapticchat.sim.touchset import CameraSize, TouchPoint, TouchsetWriter
+from hapticchat.sources import CapturedFrame, FrameSource
+from hapticchat.touch.border import detect_border
+from hapticchat.touch.finger import find_finger
+from hapticchat.ui.screens import ScreenPoint, dot_screen, reference_points, triangle_pattern
+from hapticchat.ui.server import UIServer
+
+__all__ = ["Background", "TouchsetRecording", "dot_grid", "load_backgrounds", "run_record"]
+
+_log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Background:
+    name: str
+    image: np.ndarray | None  # None = black
+
+
+def load_backgrounds(specs: Sequence[str]) -> list[Background]:
+    """`black` or image files (named by their stem); at least black when none is given."""
+    backgrounds = []
+    for spec in specs or ["black"]:
+        if spec == "black":
+            backgrounds.append(Background("black", None))
+            continue
+        image = cv2.imread(spec, cv2.IMREAD_COLOR) if Path(spec).is_file() else None
+        if image is None:
+            raise CameraError(f"{spec}: cannot read the background image (give a PNG or JPEG)")
+        backgrounds.append(Background(Path(spec).stem, image))
+    return backgrounds
+
+
+def dot_grid(screen: ScreenSettings, grid_mm: float) -> list[ScreenPoint]:
+    """A grid of test dots inside the camera's visible triangle (widening toward the bottom)."""
+    points = []
+    y_mm = 0.4 * screen.height_mm
+    while y_mm <= 0.93 * screen.height_mm:
+        half_mm = 0.5 * (y_mm + 20.0)  # inside a 60° camera's view at e ≈ 20 mm
+        k = 0
+        offsets = [0.0]
+        while (k + 1) * grid_mm <= half_mm:
+            k += 1
+            offsets += [k * grid_mm, -k * grid_mm]
+        for dx_mm in sorted(offsets):
+            x_mm = screen.width_mm / 2 + dx_mm
+            if 15.0 <= x_mm <= screen.width_mm - 15.0:
+                points.append(ScreenPoint(x_mm / screen.mm_per_px_x, y_mm / screen.mm_per_px_y))
+        y_mm += grid_mm
+    return points
+
+
+class TouchsetRecording(GuidedFlow):
+    def __init__(self, server: UIServer, camera: FrameSource, screen: ScreenSettings,
+                 settings: TrackerSettings, *, out: Path, backgrounds: Sequence[Background],
+                 grid_mm: float = 30.0, frames_per_dot: int = 1, user: str = "0",
+                 limit: int | None = None, steady_frames: int = 6,
+                 dot_timeout_s: float = 30.0) -> None:
+        self.points = dot_grid(screen, grid_mm)[:limit]
+        steps = ["start", "triangle", "border", "ref1", "ref2",
+                 *[f"bg{k}" for k in range(len(backgrounds))], "done"]
+        super().__init__(server, camera, screen, steps=steps, steady_frames=steady_frames)
+        self.settings = settings
+        self.out = out
+        self.backgrounds = list(backgrounds)
+        self.frames_per_dot = frames_per_dot
+        self.user = user
+        self.dot_timeout_s = dot_timeout_s
+        self.recorded = 0
+        self.skipped = 0
+
+    async def run(self) -> Path:
+        self.step("start", "Record a touchset",
+                  f"{len(self.points)} dots on {len(self.backgrounds)} background(s): rest your "
+                  "finger on each red dot until the next appears. Keep the camera still.",
+                  buttons=[Button("start", "Start recording", primary=True)])
+        await self.button("start")
+        first = await self.frame()
+        height_px, width_px = first.image.shape[:2]
+        writer = TouchsetWriter(self.out, screen=self.screen,
+                                camera=CameraSize(width_px, height_px),
+                                source={"kind": "recorded", "generator": "hapticchat record"})
+        border_v = await self._triangle(writer)
+        observe = self._finger(border_v)
+        for k, point in enumerate(reference_points(self.screen)):
+            self.step(f"ref{k + 1}", f"Reference {k + 1} of 2", "Touch the dot and hold still.",
+                      panel=False, hint=f"Reference {k + 1} of 2: touch the red dot")
+            await self.show(dot_screen(self.screen, point), point)
+            rested = None
+            while rested is None:
+                rested = await self.rest_on_dot(observe, on_wait=self._say(f"ref{k + 1}"))
+            writer.add_reference(point.x_px, point.y_px, rested[0].image)
+        for b, background in enumerate(self.backgrounds):
+            await self._background(writer, b, background, observe)
+        path = writer.close()
+        self.display.show(dot_screen(self.screen, None))
+        self.step("done", "Touchset recorded",
+                  f"{self.recorded} frames written to {self.out} ({self.skipped} dots skipped). "
+                  f"Score it with: hapticchat bench accuracy {self.out}")
+        return path
+
+    def _say(self, name: str) -> Callable[[str], None]:
+        def say(status: str) -> None:
+            title = self._last_step.get("title", "")
+            self.step(name, title, status, panel=False, hint=f"{title}: {status.lower()}",
+                      buttons=[Button("skip", "Skip dot")] if name.startswith("bg") else ())
+        return say
+
+    def _finger(self, border_v: float) -> Callable[[CapturedFrame], tuple[float, float] | None]:
+        def observe(frame: CapturedFrame) -> tuple[float, float] | None:
+            finger = find_finger(frame.image, border_v, self.settings)
+            return None if finger is None or finger.length_px <= 0 else (
+                finger.tip_u_px, finger.tip_v_px)
+        return observe
+
+    async def _triangle(self, writer: TouchsetWriter) -> float:
+        while True:
+            self.border_v_px = None
+            self.step("triangle", "Capturing the screen's border", "", panel=False)
+            pattern = triangle_pattern(self.screen)
+            await self.show(pattern)
+            capture = (await self.frame()).image
+            try:
+                border = detect_border(capture)
+            except CalibrationError as exc:
+                self.display.show(dot_screen(self.screen, None))
+                self.step("border", "The border was not found", str(exc), error=True,
+                          show_preview=True, buttons=[Button("retry", "Try again", primary=True)])
+                await self.button("retry")
+                continue
+            self.border_v_px = border.v_px
+            self.display.show(dot_screen(self.screen, None))
+            self.preview(await self.frame(), force=True)
+            self.step("border", "Is the yellow line on the screen's bottom edge?",
+                      f"Bottom border at camera row {border.v_px:.1f}.", show_preview=True,
+                      buttons=[Button("retry", "Retry"),
+                               Button("continue", "Continue", primary=True)])
+            if await self.button("retry", "continue") == "continue":
+                writer.add_pattern("triangle", pattern, capture)
+                return border.v_px
+
+    async def _background(self, writer: TouchsetWriter, b: int, background: Background,
+                          observe: Callable[[CapturedFrame], tuple[float, float] | None]) -> None:
+        group = {"background": background.name, "user": self.user}
+        name = f"bg{b}"
+        self.step(name, f"Background {background.name}", "Keep your hand away from the screen.",
+                  panel=False, hint=f"{background.name}: keep your hand away")
+        await self.show(dot_screen(self.screen, None, background=background.image))
+        # The truth of this frame is "no touch" because the user was asked to keep away, not
+        # because the tracker says so (judging the tracker is what the touchset is for).
+        for _ in range(3):
+            frame = await self.frame()
+        writer.add_frame(frame.image, None, group=group)
+        for k, point in enumerate(self.points):
+            title = f"{background.name}: dot {k + 1} of {len(self.points)}"
+            self.step(name, title, "Touch the dot and hold still.", panel=False, hint=title,
+                      buttons=[Button("skip", "Skip dot")])
+            await self.show(dot_screen(self.screen, point, background=background.image), point)
+            rested = await self.rest_on_dot(observe, timeout_s=self.dot_timeout_s,
+                                            on_wait=self._say(name))
+            if rested is None:
+                self.skipped += 1
+                continue
+            frame = rested[0]
+            for n in range(self.frames_per_dot):
+                if n:
+                    frame = await self.frame()
+                    if observe(frame) is None:
+                        break
+                writer.add_frame(frame.image, TouchPoint(point.x_px, point.y_px), group=group)
+                self.recorded += 1
+            print(f"\rrecorded {self.recorded} frames", end="", file=sys.stderr, flush=True)
+        print(file=sys.stderr)
+
+
+def run_record(config: Config, *, out: Path, camera: str, backgrounds: Sequence[str],
+               grid_mm: float, frames_per_dot: int, user: str, limit: int | None) -> int:
+    from hapticchat.apps.touch_camera import open_touch_camera, shown_listener
+
+    if (out / "touchset.json").exists():
+        raise TouchsetError(f"{out}: already holds a touchset; record into a new folder")
+    if grid_mm < 5.0 or frames_per_dot < 1:
+        raise TouchsetError("record: --grid-mm must be at least 5 and --frames-per-dot at least 1")
+    chosen = load_backgrounds(backgrounds)
+    source = open_touch_camera(config, camera)
+
+    async def serve() -> Path:
+        flow: TouchsetRecording
+        server = UIServer(config.ui, on_control=lambda e: flow.on_control(e),
+                          page="calibrate.html", jpeg_quality=95)
+        flow = TouchsetRecording(server, source, config.screen, tracker_settings(config),
+                                 out=out, backgrounds=chosen, grid_mm=grid_mm,
+                                 frames_per_dot=frames_per_dot, user=user, limit=limit)
+        listener = shown_listener(source)
+        if listener is not None:
+            flow.display.listeners.append(listener)
+        url = await server.start()
+        print(f"recording at {url}: open it full screen on the monitor the camera watches",
+              file=sys.stderr)
+        try:
+            return await flow.run()
+        finally:
+            await server.stop()
+            source.close()
+
+    path = asyncio.run(serve())
+    print(f"{path}: written; score it with `hapticchat bench accuracy {out}`")
+    return 0
