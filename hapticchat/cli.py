@@ -82,6 +82,42 @@ def _run_config_check(args: argparse.Namespace, config: Config) -> int:
     return 0
 
 
+# --- signal ------------------------------------------------------------------------------------
+
+
+def _add_signal(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "signal", "run the call's signaling server")
+    parser.add_argument("--host", help="address to listen on (default: from call.signal_url)")
+    parser.add_argument("--port", type=int, help="port (default: from call.signal_url)")
+    parser.add_argument("--open", action="store_true",
+                        help="admit anyone without a room token (a trusted LAN only)")
+    parser.add_argument("--secret-file", type=Path, metavar="FILE",
+                        help="token secret (default: call.signal_secret_file)")
+    parser.set_defaults(run=_run_signal)
+    group = parser.add_subparsers(dest="signal_command", metavar="COMMAND")
+    token = _command(group, "token", "print a room token signed with the server's secret")
+    token.add_argument("room", help="room the token admits to")
+    token.add_argument("--ttl", type=int, metavar="S", help="lifetime in seconds "
+                       "(default: call.token_ttl_s)")
+    token.add_argument("--secret-file", type=Path, metavar="FILE",
+                       help="token secret (default: call.signal_secret_file)")
+    token.set_defaults(run=_run_signal_token)
+
+
+def _run_signal(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.signal import serve
+
+    return serve(config.call, host=args.host, port=args.port, open_mode=args.open,
+                 secret_file=args.secret_file)
+
+
+def _run_signal_token(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.signal import make_room_token
+
+    print(make_room_token(config.call, args.room, secret_file=args.secret_file, ttl_s=args.ttl))
+    return 0
+
+
 # --- touch tracker: calibrate, track, bench accuracy/speed ------------------------------------
 
 
@@ -371,6 +407,59 @@ def _run_draw(args: argparse.Namespace, config: Config) -> int:
 
     return run_draw(config, out=args.out, calib=args.calib, camera=args.camera,
                     duration_s=args.duration)
+# --- call --------------------------------------------------------------------------------------
+
+
+def _add_call(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "call", "join a room and hold a haptic video call")
+    parser.add_argument("--room", help="room name (default: call.room)")
+    parser.add_argument("--signal", metavar="URL", help="signaling WebSocket URL "
+                        "(default: call.signal_url)")
+    parser.add_argument("--token", help="room token from `hapticchat signal token ROOM`")
+    parser.add_argument("--touch-camera", metavar="N", help="the touch webcam (index or file)")
+    parser.add_argument("--chat-camera", default="0", metavar="N",
+                        help="the chat webcam: index, video file, frame folder, or demo")
+    parser.add_argument("--jacket", metavar="URL|emulator|simavr|none",
+                        help="your jacket (default: jacket.port)")
+    parser.add_argument("--duration", type=float, metavar="S", help="hang up after S seconds")
+    parser.add_argument("--loopback", action="store_true",
+                        help="ICE on 127.0.0.1 only (both peers on this machine)")
+    parser.set_defaults(run=_run_call)
+
+
+def _run_call(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.call import CallOptions, run_call
+
+    return run_call(config, CallOptions(
+        room=args.room or config.call.room, signal_url=args.signal or config.call.signal_url,
+        token=args.token if args.token is not None else config.call.token,
+        touch_camera=args.touch_camera, chat_camera=args.chat_camera,
+        jacket=args.jacket or config.jacket.port, duration_s=args.duration,
+        loopback=args.loopback))
+
+
+# --- demo --------------------------------------------------------------------------------------
+
+
+def _add_demo(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "demo",
+                      "a complete haptic call on this machine: two peers, a scripted finger, "
+                      "the jacket emulator")
+    parser.add_argument("--duration", type=float, default=20.0, metavar="S",
+                        help="seconds of touching (default 20)")
+    parser.add_argument("--json", action="store_true",
+                        help="end with one JSON summary line on stdout")
+    parser.add_argument("--jacket", default="emulator", metavar="KIND",
+                        help="B's jacket: emulator (default), simavr (the real firmware in "
+                        "simavr), a serial URL, or none")
+    parser.set_defaults(run=_run_demo)
+
+
+def _run_demo(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.demo import DemoOptions, run_demo
+
+    return run_demo(config, DemoOptions(duration_s=args.duration, as_json=args.json,
+                                        jacket=args.jacket))
 
 
 # --- bench: every benchmark adds its `_add_bench_X` to _BENCH --------------------------------
@@ -389,6 +478,25 @@ def _run_bench_body(args: argparse.Namespace, config: Config) -> int:
     from hapticchat.apps.bench_body import run_bench_body
 
     return run_bench_body(config.body, frames=args.frames, video=args.video)
+
+
+def _add_bench_call(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "call",
+                      "touch-to-jacket-ACK latency, video fps both ways, CPU per peer (loopback)")
+    parser.add_argument("--duration", type=float, default=10.0, metavar="S",
+                        help="seconds of call to measure (default 10)")
+    parser.add_argument("--jacket", default="emulator", metavar="KIND",
+                        help="B's jacket: emulator (default), simavr, a serial URL, or none")
+    parser.add_argument("--json", action="store_true", help="one JSON line")
+    parser.set_defaults(run=_run_bench_call)
+
+
+def _run_bench_call(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.bench_call import run_bench_call
+
+    return run_bench_call(config, duration_s=args.duration, jacket=args.jacket,
+                          as_json=args.json)
+
 
 
 def _add_bench_render(subparsers: Subparsers) -> None:
@@ -430,6 +538,7 @@ _BENCH: tuple[Callable[[Subparsers], None], ...] = (
     _add_bench_ui,
     _add_bench_accuracy,
     _add_bench_speed,
+    _add_bench_call,
     _add_bench_jacket,
 )
 
@@ -453,6 +562,9 @@ _COMMANDS: tuple[Callable[[Subparsers], None], ...] = (
     _add_calibrate,
     _add_record,
     _add_track,
+    _add_signal,
+    _add_call,
+    _add_demo,
     _add_bench,
 )
 
