@@ -424,6 +424,8 @@ def _add_call(subparsers: Subparsers) -> None:
     parser.add_argument("--duration", type=float, metavar="S", help="hang up after S seconds")
     parser.add_argument("--loopback", action="store_true",
                         help="ICE on 127.0.0.1 only (both peers on this machine)")
+    parser.add_argument("--ui", action="store_true",
+                        help="show the call full-screen in the browser; touch it with the mouse")
     parser.set_defaults(run=_run_call)
 
 
@@ -435,7 +437,7 @@ def _run_call(args: argparse.Namespace, config: Config) -> int:
         token=args.token if args.token is not None else config.call.token,
         touch_camera=args.touch_camera, chat_camera=args.chat_camera,
         jacket=args.jacket or config.jacket.port, duration_s=args.duration,
-        loopback=args.loopback))
+        loopback=args.loopback, ui=args.ui))
 
 
 # --- demo --------------------------------------------------------------------------------------

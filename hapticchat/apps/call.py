@@ -42,6 +42,7 @@ class CallOptions:
     jacket: str = "emulator"
     duration_s: float | None = None
     loopback: bool = False
+    ui: bool = False
 
 
 def _status(text: str) -> None:
@@ -100,6 +101,13 @@ async def _run(config: Config, options: CallOptions) -> None:
     sharer.start()
     started_ms = clock.now_ms()
     _status(f"joining room {settings.room!r} at {settings.signal_url}")
+    view_tasks: list[asyncio.Task[None]] = []
+    view = None
+    if options.ui:
+        from hapticchat.apps.call_ui import serve_call_view
+
+        view, view_tasks = await serve_call_view(config, peer)
+        _status(f"call view at {view.server.url}")
     try:
         was_connected = False
         while not task.done():
@@ -121,6 +129,10 @@ async def _run(config: Config, options: CallOptions) -> None:
         if task.done():
             task.result()  # a refusal on join: one clear line
     finally:
+        for view_task in view_tasks:
+            view_task.cancel()
+        if view is not None:
+            await view.stop()
         await sharer.close()
         await regions.close()
         await peer.close()
