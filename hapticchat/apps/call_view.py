@@ -1,4 +1,4 @@
-"""The call view as one object for `hapticchat call --ui` and `hapticchat demo --ui`.
+"""The call view as one object for `hapticchat call --ui` (and any app that shows a call).
 
 `CallView` owns the UI server, runs `BodyRegions` on the remote frames in a worker thread and
 puts each frame into the UI together with the layout found on that very frame, so the overlay
