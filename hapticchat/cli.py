@@ -122,19 +122,54 @@ def _run_signal_token(args: argparse.Namespace, config: Config) -> int:
 
 
 def _add_calibrate(subparsers: Subparsers) -> None:
-    parser = _command(subparsers, "calibrate", "calibrate the touch camera from a touchset")
-    parser.add_argument("--touchset", type=Path, required=True, metavar="DIR",
+    parser = _command(subparsers, "calibrate",
+                      "calibrate the touch camera: live on this screen, or from a touchset")
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--touchset", type=Path, metavar="DIR",
                         help="touchset folder with the triangle capture and the references")
+    source.add_argument("--camera", metavar="N",
+                        help="live guided calibration in the browser with this touch camera: "
+                        "webcam index, video file, or `synthetic` (no webcam)")
     parser.add_argument("--out", type=Path, required=True, metavar="FILE",
                         help="calibration YAML to write")
     parser.set_defaults(run=_run_calibrate)
 
 
 def _run_calibrate(args: argparse.Namespace, config: Config) -> int:
+    if args.camera is not None:
+        from hapticchat.apps.calibrate_live import run_calibrate_live
+
+        return run_calibrate_live(config, camera=args.camera, out=args.out)
     from hapticchat.apps.tracking import calibrate_touchset
 
     print(calibrate_touchset(config, args.touchset, args.out))
     return 0
+
+
+def _add_record(subparsers: Subparsers) -> None:
+    parser = _command(subparsers, "record",
+                      "record a touchset with your webcam: touch the dots the screen shows")
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR",
+                        help="new folder for the touchset")
+    parser.add_argument("--camera", default="0", metavar="N",
+                        help="touch camera: webcam index (default 0), video file or `synthetic`")
+    parser.add_argument("--background", action="append", default=[], metavar="black|IMAGE",
+                        help="screen behind the test dots; repeat for several (default: black)")
+    parser.add_argument("--grid-mm", type=float, default=30.0, metavar="MM",
+                        help="spacing of the test dots (default 30 mm)")
+    parser.add_argument("--frames-per-dot", type=int, default=1, metavar="N",
+                        help="frames recorded per dot (default 1)")
+    parser.add_argument("--user", default="0", help="label of the person touching (default 0)")
+    parser.add_argument("--limit", type=int, metavar="N", help="only the first N dots")
+    parser.set_defaults(run=_run_record)
+
+
+def _run_record(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.record import run_record
+
+    return run_record(config, out=args.out, camera=args.camera, backgrounds=args.background,
+                      grid_mm=args.grid_mm, frames_per_dot=args.frames_per_dot, user=args.user,
+                      limit=args.limit)
 
 
 def _add_track(subparsers: Subparsers) -> None:
@@ -351,6 +386,27 @@ def _run_touchset_sheet(args: argparse.Namespace, config: Config) -> int:
     return 0
 
 
+# --- draw --------------------------------------------------------------------------------------
+
+
+def _add_draw(subparsers: Subparsers) -> None:
+    draw = _command(subparsers, "draw",
+                    "the drawing app: touch Start, draw, Save PNG (the paper's §4.3.2)")
+    draw.add_argument("--out", type=Path, default=Path("drawing.png"), metavar="PNG",
+                      help="where Save PNG writes the drawing (default: drawing.png)")
+    draw.add_argument("--calib", type=Path, metavar="FILE",
+                      help="touch calibration from `hapticchat calibrate`: draw with the webcam")
+    draw.add_argument("--camera", metavar="N",
+                      help="touch camera (device index, video file or `synthetic`) with --calib")
+    draw.add_argument("--duration", type=float, metavar="S", help="quit after S seconds")
+    draw.set_defaults(run=_run_draw)
+
+
+def _run_draw(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.draw import run_draw
+
+    return run_draw(config, out=args.out, calib=args.calib, camera=args.camera,
+                    duration_s=args.duration)
 # --- call --------------------------------------------------------------------------------------
 
 
@@ -368,6 +424,8 @@ def _add_call(subparsers: Subparsers) -> None:
     parser.add_argument("--duration", type=float, metavar="S", help="hang up after S seconds")
     parser.add_argument("--loopback", action="store_true",
                         help="ICE on 127.0.0.1 only (both peers on this machine)")
+    parser.add_argument("--ui", action="store_true",
+                        help="show the call full-screen in the browser; touch it with the mouse")
     parser.set_defaults(run=_run_call)
 
 
@@ -379,7 +437,7 @@ def _run_call(args: argparse.Namespace, config: Config) -> int:
         token=args.token if args.token is not None else config.call.token,
         touch_camera=args.touch_camera, chat_camera=args.chat_camera,
         jacket=args.jacket or config.jacket.port, duration_s=args.duration,
-        loopback=args.loopback))
+        loopback=args.loopback, ui=args.ui))
 
 
 # --- demo --------------------------------------------------------------------------------------
@@ -459,9 +517,27 @@ def _run_bench_render(args: argparse.Namespace, config: Config) -> int:
     return 0
 
 
+def _add_bench_ui(subparsers: Subparsers) -> None:
+    bench = _command(subparsers, "ui", "call view video path in headless Chromium (fps, latency)")
+    bench.add_argument("--seconds", type=float, default=5.0, help="how long to stream (default 5)")
+    bench.add_argument("--fps", type=float, default=30.0, help="frames put per second (default 30)")
+    bench.add_argument("--chromium", type=Path, default=Path("/usr/bin/chromium"), metavar="PATH",
+                       help="Chromium executable (default /usr/bin/chromium)")
+    bench.add_argument("--json", action="store_true", help="print one JSON line")
+    bench.set_defaults(run=_run_bench_ui)
+
+
+def _run_bench_ui(args: argparse.Namespace, config: Config) -> int:
+    from hapticchat.apps.bench_ui import run_bench_ui
+
+    return run_bench_ui(config, chromium=args.chromium, seconds=args.seconds, fps=args.fps,
+                        as_json=args.json)
+
+
 _BENCH: tuple[Callable[[Subparsers], None], ...] = (
     _add_bench_body,
     _add_bench_render,
+    _add_bench_ui,
     _add_bench_accuracy,
     _add_bench_speed,
     _add_bench_call,
@@ -484,7 +560,9 @@ _COMMANDS: tuple[Callable[[Subparsers], None], ...] = (
     _add_jacket,
     _add_regions,
     _add_touchset,
+    _add_draw,
     _add_calibrate,
+    _add_record,
     _add_track,
     _add_signal,
     _add_call,
