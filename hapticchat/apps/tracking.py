@@ -169,7 +169,9 @@ def bench_speed(config: Config, directory: Path, *, method: str | None, repeat: 
     cv2.setNumThreads(1)
     settings = tracker_settings(config, method=method)
     touchset = read_touchset(directory)
-    tracker = make_tracker(calibrate_from_touchset(touchset, settings), settings)
+    from hapticchat.touch.best.setup import tracker_from_touchset
+
+    tracker, _ = tracker_from_touchset(touchset, settings)
     kinds = [("touch" if e.touch is not None else "hover" if e.hover_mm is not None else "empty",
               touchset.load_image(e.image)) for e in touchset.frames]
     if not kinds:

@@ -72,7 +72,8 @@ def make_tracker(calibration: Calibration, settings: TrackerSettings) -> TouchTr
     """The tracker of `settings.method`."""
     if settings.method != "paper":
         raise ConfigError(
-            f"tracker.method: {settings.method!r} is not implemented yet; use 'paper'")
+            f"tracker.method: {settings.method!r} needs the touchset's captures: build it with "
+            "hapticchat.touch.best.setup.tracker_from_touchset")
     return TouchTracker(calibration, settings)
 
 
@@ -89,8 +90,9 @@ def evaluate(directory: str | Path, settings: TrackerSettings, *,
     """Calibrate, locate every frame and score it (touchset.md's rules)."""
     cv2.setNumThreads(1)  # the paper's figure is per core; so is ours
     touchset = read_touchset(directory)
-    calibration = calibrate_from_touchset(touchset, settings)
-    tracker = make_tracker(calibration, settings)
+    from hapticchat.touch.best.setup import tracker_from_touchset
+
+    tracker, references_used = tracker_from_touchset(touchset, settings)
     screen = touchset.screen
     results = []
     for i, entry in enumerate(touchset.frames):
@@ -112,7 +114,7 @@ def evaluate(directory: str | Path, settings: TrackerSettings, *,
     return AccuracyReport(
         touchset=str(directory), method=settings.method,
         options={"continuity": settings.continuity_filter, "shape": settings.shape_filter},
-        references_used=2, groups=groups, total=total,
+        references_used=references_used, groups=groups, total=total,
         false_touch_empty=false_touch_ratio(results, hover=False),
         false_touch_hover=false_touch_ratio(results, hover=True),
         ms_median=float(statistics.median(times.tolist())),

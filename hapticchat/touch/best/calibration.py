@@ -1,0 +1,179 @@
+"""The best tracker's calibration: border line at any roll, empty band, projective map.
+
+`calibrate_best` takes the capture of the triangle pattern (for the paper's border estimate),
+the captures of the white and black screens without a finger (`calib/white.png`,
+`calib/black.png`), and every reference touch (up to 9). The bottom border is the line where the
+white-minus-black difference first rises, fitted at sub-pixel precision per column and robustly
+(any camera roll). The band of the black capture just above it is the empty room the fingers are
+compared with. The fingertip's image point maps to the screen plane by a homography fitted to the
+references (a plane seen by a pinhole camera is a homography, at any pitch, roll or yaw; with
+fewer than 4 references it fails), refitted without references whose residual exceeds 3 mm.
+The finger's width in mm near the tip (via the same map) of the references gives the touch
+width; a hovering finger looks farther away than it is, hence wider in mm.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from hapticchat.errors import CalibrationError
+from hapticchat.settings import ScreenSettings
+from hapticchat.touch.best.finger import BestFinger, FingerParams, border_segments, follow_finger
+from hapticchat.touch.border import detect_border
+from hapticchat.touch.calibration import ReferenceCapture
+
+__all__ = ["BestCalibration", "calibrate_best", "finger_width_mm", "fit_border_line",
+           "locate_fingers", "tip_predictor", "to_screen_mm"]
+
+
+@dataclass(frozen=True)
+class BestCalibration:
+    """Border line v = a + b·u, the empty band above it, the image→screen-mm homography."""
+
+    screen: ScreenSettings
+    camera_width_px: int
+    camera_height_px: int
+    border_a_px: float
+    border_b: float
+    band_rows: np.ndarray       # (rows, width) int row indices of the band, per column
+    empty_band: np.ndarray      # (rows, width, 3) the black capture's band
+    homography: np.ndarray      # 3×3, image (u, v, 1) → screen (x_mm, y_mm, 1)
+    touch_width_mm: float
+    references_used: int
+    residual_mm: float
+
+
+def fit_border_line(white: np.ndarray, black: np.ndarray, guess_v_px: float) -> tuple[float, float]:
+    """(a, b) of the border v = a + b·u: the top edge of the lit screen, sub-pixel, robust."""
+    diff = np.abs(white.astype(np.int16) - black.astype(np.int16)).sum(axis=2).astype(np.float32)
+    height, width = diff.shape
+    centre = round(guess_v_px)
+    lo, hi = max(centre - 40, 1), min(centre + 41, height - 1)
+    step = np.diff(diff[lo:hi], axis=0)                  # step k lies between rows lo+k, lo+k+1
+    k = np.clip(np.argmax(step, axis=0), 1, step.shape[0] - 2)
+    cols = np.arange(width)
+    a, b, c = step[k - 1, cols], step[k, cols], step[k + 1, cols]
+    denom = a - 2 * b + c
+    frac = np.where(np.abs(denom) > 1e-6, 0.5 * (a - c) / denom, 0.0)
+    v = lo + k + 0.5 + np.clip(frac, -0.5, 0.5)
+    strong = b > 0.5 * np.median(b)
+    if strong.sum() < width // 4:
+        raise CalibrationError("white/black captures: the screen's top edge is not visible; "
+                               "show the white and black screens full-screen and capture again")
+    u = cols[strong].astype(np.float64)
+    vv = v[strong].astype(np.float64)
+    keep = np.ones(u.size, bool)
+    for _ in range(3):
+        slope, inter = np.polyfit(u[keep], vv[keep], 1)
+        keep = np.abs(vv - (slope * u + inter)) <= 1.0
+    return float(inter), float(slope)
+
+
+def _band(a: float, b: float, width: int, params: FingerParams) -> np.ndarray:
+    u = np.arange(width)
+    base = np.floor(a + b * u).astype(np.int64)
+    offsets = np.arange(params.band_rows[0], params.band_rows[1])
+    result: np.ndarray = base[None, :] - offsets[:, None]
+    return result
+
+
+def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndarray,
+                   border_a: float, border_b: float, params: FingerParams,
+                   predict_v: Callable[[float, float], float] | None = None) -> list[BestFinger]:
+    """Up to two fingers crossing the border of `image` (BGR)."""
+    cols = np.arange(image.shape[1])
+    band = image[band_rows, cols[None, :]]
+    change = np.abs(band.astype(np.int16) - empty_band).mean(axis=(0, 2))
+    fingers = []
+    for left, right in border_segments(change, params):
+        start = int(np.ceil(border_a + border_b * max(left, right) if border_b > 0
+                            else border_a + border_b * min(left, right))) + 2
+        finger = follow_finger(image, band[:, left: right + 1], (left, right), start, params,
+                               predict_v)
+        if finger is not None:
+            fingers.append(finger)
+    return fingers
+
+
+def to_screen_mm(homography: np.ndarray, u: float, v: float) -> tuple[float, float]:
+    p = homography @ np.array([u, v, 1.0])
+    return float(p[0] / p[2]), float(p[1] / p[2])
+
+
+def finger_width_mm(homography: np.ndarray, finger: BestFinger) -> float:
+    """The finger's width near the tip, in mm on the screen plane at the tip's depth."""
+    half = (finger.right_u_px - finger.left_u_px + 1.0) / 2.0
+    x1, _ = to_screen_mm(homography, finger.tip_u_px - half, finger.tip_v_px)
+    x2, _ = to_screen_mm(homography, finger.tip_u_px + half, finger.tip_v_px)
+    return abs(x2 - x1)
+
+
+def tip_predictor(homography: np.ndarray, touch_width_mm: float, border_v_px: float,
+                  height_px: int) -> Callable[[float, float], float]:
+    """(u, border width px) → the image row where a touching finger that wide has its tip."""
+    rows = np.arange(int(border_v_px) + 1, height_px, dtype=np.float64)
+
+    def predict(u: float, width_px: float) -> float:
+        pts = np.stack([np.stack([np.full_like(rows, u - width_px / 2), rows], axis=1),
+                        np.stack([np.full_like(rows, u + width_px / 2), rows], axis=1)])
+        mapped = cv2.perspectiveTransform(pts.reshape(1, -1, 2), homography)[0]
+        mapped = mapped.reshape(2, -1, 2)
+        widths = np.abs(mapped[1, :, 0] - mapped[0, :, 0])
+        return float(rows[int(np.argmin(np.abs(widths - touch_width_mm)))])
+
+    return predict
+
+
+def calibrate_best(triangle: np.ndarray, white: np.ndarray, black: np.ndarray,
+                   references: Sequence[ReferenceCapture], screen: ScreenSettings,
+                   params: FingerParams) -> BestCalibration:
+    """Calibrate from the triangle, white and black captures and every reference (≥ 4)."""
+    guess = detect_border(triangle).v_px
+    a, b = fit_border_line(white, black, guess)
+    width = int(black.shape[1])
+    rows = _band(a, b, width, params)
+    if rows.min() < 0:
+        raise CalibrationError("the screen's bottom border is too close to the image top; "
+                               "tilt the camera down a little and calibrate again")
+    empty = black[rows, np.arange(width)[None, :]].astype(np.int16)
+    image_pts, screen_pts, fingers = [], [], []
+    for k, ref in enumerate(references):
+        found = locate_fingers(ref.image, rows, empty, a, b, params)
+        if not found:
+            raise CalibrationError(
+                f"reference {k + 1} ({ref.x_px:.0f}, {ref.y_px:.0f} px): no finger found; "
+                "keep the finger on the point inside the camera's view and capture again")
+        finger = found[0]
+        fingers.append(finger)
+        image_pts.append((finger.tip_u_px, finger.tip_v_px))
+        screen_pts.append((ref.x_px * screen.mm_per_px_x, ref.y_px * screen.mm_per_px_y))
+    if len(image_pts) < 4:
+        raise CalibrationError(f"the best tracker needs at least 4 reference touches, got "
+                               f"{len(image_pts)}: capture the touchset's further references")
+    src = np.array(image_pts, np.float64)
+    dst = np.array(screen_pts, np.float64)
+    keep = np.ones(len(src), bool)
+    homography: np.ndarray = np.eye(3)
+    for _ in range(2):
+        found_h, _ = cv2.findHomography(src[keep], dst[keep], 0)
+        if found_h is None:
+            raise CalibrationError("reference touches are degenerate (collinear?); touch points "
+                                   "spread over the visible triangle and calibrate again")
+        homography = found_h
+        mapped = cv2.perspectiveTransform(src[None], homography)[0]
+        residual = np.hypot(*(mapped - dst).T)
+        new_keep = residual <= 3.0
+        if new_keep.sum() < 4 or (new_keep == keep).all():
+            break
+        keep = new_keep
+    widths = [finger_width_mm(homography, f) for f in fingers]
+    return BestCalibration(
+        screen=screen, camera_width_px=width, camera_height_px=int(black.shape[0]),
+        border_a_px=a, border_b=b, band_rows=rows, empty_band=empty, homography=homography,
+        touch_width_mm=float(np.median(widths)), references_used=int(keep.sum()),
+        residual_mm=float(np.median(residual)),
+    )
