@@ -31,7 +31,7 @@ class BestTracker:
     """The improved tracker (`method: best`)."""
 
     def __init__(self, calibration: BestCalibration, params: FingerParams | None = None, *,
-                 hover_width_ratio: float = 1.3) -> None:
+                 hover_width_ratio: float = 1.6) -> None:
         self.calibration = calibration
         self.params = params or FingerParams()
         self.hover_width_ratio = hover_width_ratio
