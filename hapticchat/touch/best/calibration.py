@@ -130,8 +130,9 @@ def tip_predictor(homography: np.ndarray, touch_width_mm: float, border_v_px: fl
 
 def calibrate_best(triangle: np.ndarray, white: np.ndarray, black: np.ndarray,
                    references: Sequence[ReferenceCapture], screen: ScreenSettings,
-                   params: FingerParams) -> BestCalibration:
+                   params: FingerParams | None = None) -> BestCalibration:
     """Calibrate from the triangle, white and black captures and every reference (≥ 4)."""
+    params = params or FingerParams()
     guess = detect_border(triangle).v_px
     a, b = fit_border_line(white, black, guess)
     width = int(black.shape[1])

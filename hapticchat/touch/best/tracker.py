@@ -2,8 +2,9 @@
 
 Per frame: the fingers crossing the border (`hapticchat.touch.best.finger`), each tip mapped to
 the screen plane by the calibration's homography. A finger whose width near the tip, in mm at
-the tip's apparent depth, exceeds `hover_width_ratio` × the references' width is hovering (it is
-nearer the camera than its tip row says) and is not a touch. `process` returns the first touch
+the tip's apparent depth, exceeds `hover_width_ratio` × the references' width, or whose colour
+ends well above the row where a touching finger of its width has its tip (the gap between a
+hovering finger and its mirror), is hovering and is not a touch. `process` returns the first touch
 as the paper's `Touch` (so the bench and the CLI take either tracker); `process_all` returns
 every touch. No state between frames: `TouchStateMachine` (`hapticchat.touch.events`) does that.
 """
@@ -20,7 +21,7 @@ from hapticchat.touch.best.calibration import (
     tip_predictor,
     to_screen_mm,
 )
-from hapticchat.touch.best.finger import FingerParams
+from hapticchat.touch.best.finger import BestFinger, FingerParams
 from hapticchat.touch.finger import FingerObservation
 from hapticchat.touch.tracker import Touch
 
@@ -31,10 +32,11 @@ class BestTracker:
     """The improved tracker (`method: best`)."""
 
     def __init__(self, calibration: BestCalibration, params: FingerParams | None = None, *,
-                 hover_width_ratio: float = 1.6) -> None:
+                 hover_width_ratio: float = 1.6, hover_gap: float = 0.5) -> None:
         self.calibration = calibration
         self.params = params or FingerParams()
         self.hover_width_ratio = hover_width_ratio
+        self.hover_gap = hover_gap
         self._predict = tip_predictor(calibration.homography, calibration.touch_width_mm,
                                       calibration.border_a_px, calibration.camera_height_px)
 
@@ -50,7 +52,7 @@ class BestTracker:
         for finger in locate_fingers(image, cal.band_rows, cal.empty_band, cal.border_a_px,
                                      cal.border_b, self.params, self._predict):
             width_ratio = finger_width_mm(cal.homography, finger) / cal.touch_width_mm
-            if width_ratio > self.hover_width_ratio:
+            if width_ratio > self.hover_width_ratio or self._gap(finger) > self.hover_gap:
                 continue
             x_mm, y_mm = to_screen_mm(cal.homography, finger.tip_u_px, finger.tip_v_px)
             border_v = cal.border_a_px + cal.border_b * finger.tip_u_px
@@ -64,6 +66,17 @@ class BestTracker:
                 y_px=y_mm / cal.screen.mm_per_px_y, observation=observation,
                 confidence=float(max(0.0, 1.0 - abs(width_ratio - 1.0)))))
         return touches
+
+    def _gap(self, finger: BestFinger) -> float:
+        """How far the finger's colour ends above the row where a touching finger of its width
+        has its tip, as a share of that row's distance to the horizon (≈ the tip's height over
+        the glass ÷ the camera's): 0 for a touch, about hover/z_c for a hovering finger."""
+        if finger.predicted_v_px is None:
+            return 0.0
+        h = self.calibration.homography
+        horizon_v = -(h[2, 0] * finger.tip_u_px + h[2, 2]) / h[2, 1]
+        depth = finger.predicted_v_px - horizon_v
+        return float((finger.predicted_v_px - finger.follow_v_px) / depth) if depth > 0 else 0.0
 
     def process(self, image: np.ndarray, t_ms: float) -> Touch | None:
         """The (first) touch in one BGR image, or None."""

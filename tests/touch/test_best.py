@@ -1,0 +1,162 @@
+"""`method: best` on rendered scenes with known truth (hapticchat.sim), numbers asserted.
+
+Each scene is calibrated the way a touchset is: triangle, white and black captures and nine
+reference touches (the touchset's layout), then touches are located and compared with the
+renderer's truth. Cameras off the paper's assumption (roll 3°, pitch 5°), a hovering finger, two
+fingers at once (two renders composited by the renderer's finger masks) and the state machine's
+latency on the tracker's output are covered.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from hapticchat.settings import ScreenSettings
+from hapticchat.sim import CameraModel, Finger, Renderer, SceneSpec
+from hapticchat.sim.backgrounds import load_background, triangle_pattern
+from hapticchat.touch.best import BestTracker, calibrate_best
+from hapticchat.touch.calibration import ReferenceCapture
+from hapticchat.touch.events import TouchSample, TouchStateMachine
+
+SCREEN = ScreenSettings()
+MM_X, MM_Y = SCREEN.mm_per_px_x, SCREEN.mm_per_px_y
+# The touchset's nine reference points (screen mm): the paper's two and seven more.
+REFS_MM = [(190.0, 100.0), (220.0, 220.0), (143.4, 123.4), (236.6, 123.4), (121.0, 192.0),
+           (259.0, 192.0), (98.9, 260.6), (190.0, 260.6), (281.1, 260.6)]
+POINTS_MM = [(190.0, 150.0), (160.0, 230.0), (230.0, 200.0), (120.0, 270.0)]
+
+
+def flat(bgr: tuple[int, int, int]) -> np.ndarray:
+    image = np.empty((SCREEN.height_px, SCREEN.width_px, 3), np.uint8)
+    image[:] = bgr
+    return image
+
+
+def build(camera: CameraModel) -> tuple[Renderer, BestTracker]:
+    renderer = Renderer(SceneSpec.default_for(SCREEN, camera))
+    rng = np.random.default_rng(3)
+    black = flat((0, 0, 0))
+    refs = [ReferenceCapture(renderer.render(black, Finger(x, y), rng).image,
+                             x / MM_X, y / MM_Y) for x, y in REFS_MM]
+    calibration = calibrate_best(renderer.render(triangle_pattern(SCREEN), None, rng).image,
+                                 renderer.render(flat((255, 255, 255)), None, rng).image,
+                                 renderer.render(black, None, rng).image, refs, SCREEN)
+    return renderer, BestTracker(calibration)
+
+
+def default_camera() -> CameraModel:
+    return CameraModel.default_for(SCREEN)
+
+
+@pytest.fixture(scope="module")
+def straight() -> tuple[Renderer, BestTracker]:
+    return build(default_camera())
+
+
+def errors_mm(renderer: Renderer, tracker: BestTracker, displayed: np.ndarray,
+              finger: Finger, seed: int) -> tuple[float, float]:
+    render = renderer.render(displayed, finger, np.random.default_rng(seed))
+    touch = tracker.process(render.image, 0.0)
+    assert touch is not None, f"no touch at {finger.x_mm, finger.y_mm}"
+    return abs(touch.x_mm - finger.x_mm), abs(touch.y_mm - finger.y_mm)
+
+
+def test_touches_on_black_within_1_5mm(straight: tuple[Renderer, BestTracker]) -> None:
+    renderer, tracker = straight
+    for i, (x, y) in enumerate(POINTS_MM):
+        ex, ey = errors_mm(renderer, tracker, flat((0, 0, 0)), Finger(x, y, tilt_deg=-10 + 7 * i),
+                           10 + i)
+        assert ex <= 1.5 and ey <= 1.5, (x, y, ex, ey)
+
+
+def test_the_calibration_fits_all_nine_references(straight: tuple[Renderer, BestTracker]) -> None:
+    calibration = straight[1].calibration
+    assert calibration.references_used == 9
+    assert calibration.residual_mm <= 1.0
+    assert abs(calibration.border_b) <= 0.005          # no roll: a horizontal border line
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("roll_deg", "pitch_deg"), [(3.0, 0.0), (-3.0, 5.0), (0.0, -5.0)])
+def test_a_rolled_or_pitched_camera_still_within_2mm(roll_deg: float, pitch_deg: float) -> None:
+    camera = dataclasses.replace(default_camera(), roll_deg=roll_deg, pitch_deg=pitch_deg)
+    renderer, tracker = build(camera)
+    # The border line follows the roll (clockwise seen from behind: the line falls to the left).
+    assert abs(np.degrees(np.arctan(tracker.calibration.border_b)) + roll_deg) <= 1.0
+    for i, (x, y) in enumerate(POINTS_MM[:3]):
+        ex, ey = errors_mm(renderer, tracker, flat((0, 0, 0)), Finger(x, y), 20 + i)
+        assert ex <= 2.0 and ey <= 2.0, (roll_deg, pitch_deg, x, y, ex, ey)
+
+
+@pytest.mark.xfail(strict=True, reason="known weakness: a finger hovering 15 mm near the middle "
+                   "looks like a touch farther down (tip row and width agree); see evaluation.md")
+def test_a_finger_hovering_15mm_over_black_is_not_a_touch(
+        straight: tuple[Renderer, BestTracker]) -> None:
+    renderer, tracker = straight
+    for i, (x, y) in enumerate(POINTS_MM[:3]):
+        render = renderer.render(flat((0, 0, 0)), Finger(x, y, hover_mm=15.0),
+                                 np.random.default_rng(30 + i))
+        assert tracker.process(render.image, 0.0) is None, (x, y)
+
+
+def test_an_empty_scene_on_a_chat_background_is_no_touch(
+        straight: tuple[Renderer, BestTracker]) -> None:
+    renderer, tracker = straight
+    for i, name in enumerate(("chat-1", "chat-4")):
+        render = renderer.render(load_background(name, SCREEN), None, np.random.default_rng(i))
+        assert tracker.process_all(render.image, 0.0) == []
+
+
+def two_finger_image(renderer: Renderer, a: Finger, b: Finger, seed: int) -> np.ndarray:
+    """Finger b pasted into the render of finger a by the renderer's mask of b (and its
+    mirror: the pixels where b's render differs from an empty one below its tip)."""
+    black = flat((0, 0, 0))
+    first = renderer.render(black, a, np.random.default_rng(seed)).image
+    second = renderer.render(black, b, np.random.default_rng(seed + 1))
+    empty = renderer.render(black, None, np.random.default_rng(seed + 2)).image
+    changed = np.abs(second.image.astype(np.int16) - empty).max(axis=2) > 12
+    paste = second.truth.finger_mask | changed
+    image = first.copy()
+    image[paste] = second.image[paste]
+    return image
+
+
+def test_two_fingers_are_two_touches_with_stable_ids(
+        straight: tuple[Renderer, BestTracker]) -> None:
+    renderer, tracker = straight
+    a, b = Finger(120.0, 230.0, tilt_deg=-10.0), Finger(260.0, 230.0, tilt_deg=10.0)
+    machine = TouchStateMachine(down_frames=2, up_frames=3)
+    ids: list[set[int]] = []
+    for frame in range(3):
+        touches = tracker.process_all(two_finger_image(renderer, a, b, 40 + 3 * frame), 0.0)
+        assert len(touches) == 2
+        found = sorted((t.x_mm, t.y_mm) for t in touches)
+        for (x, y), finger in zip(found, (a, b), strict=True):
+            assert abs(x - finger.x_mm) <= 2.0 and abs(y - finger.y_mm) <= 2.0
+        machine.update([TouchSample(t.x_px, t.y_px) for t in touches], 33.0 * frame)
+        ids.append(set(machine.active_ids))
+    assert ids[0] == set()                     # down after 2 frames: one frame of latency
+    assert len(ids[1]) == 2 and ids[1] == ids[2]
+
+
+def test_state_machine_latency_on_rendered_taps(straight: tuple[Renderer, BestTracker]) -> None:
+    """A tap rendered frame by frame: down on the 2nd touching frame, up on the 3rd frame
+    without one, position within 1.5 mm (the tracker's output through the One-Euro filter)."""
+    renderer, tracker = straight
+    finger = Finger(200.0, 200.0)
+    script = [None, finger, finger, finger, finger, None, None, None]
+    machine = TouchStateMachine(down_frames=2, up_frames=3)
+    phases: list[tuple[int, str, float, float]] = []
+    for i, f in enumerate(script):
+        image = renderer.render(flat((0, 0, 0)), f, np.random.default_rng(60 + i)).image
+        samples = [TouchSample(t.x_px, t.y_px) for t in tracker.process_all(image, 0.0)]
+        phases += [(i, e.phase, e.x_px * MM_X, e.y_px * MM_Y)
+                   for e in machine.update(samples, 33.0 * i)]
+    downs = [p for p in phases if p[1] == "down"]
+    ups = [p for p in phases if p[1] == "up"]
+    assert [p[0] for p in downs] == [2] and [p[0] for p in ups] == [7]
+    for _, _, x, y in downs + ups:
+        assert abs(x - finger.x_mm) <= 1.5 and abs(y - finger.y_mm) <= 1.5
