@@ -198,23 +198,26 @@ def _corridor_counts(mask: np.ndarray, left: int, right: int,
                      params: FingerParams) -> tuple[np.ndarray, np.ndarray]:
     """Finger pixels per row inside a corridor that starts at the border crossing and can only
     narrow (by the finger's own extent, ±2 px): colour-alike content beside the finger, or the
-    wider mirror finger after the tip, is not counted (the paper's continuity, as a corridor)."""
-    rows = mask.shape[0]
-    counts = np.zeros(rows, np.int32)
-    centres = np.zeros(rows, np.float64)
-    lo, hi = left, right + 1
-    misses = 0
-    for r in range(rows):
-        seg = mask[r, lo:hi]
-        n = int(seg.sum())
-        counts[r] = n
-        if n >= 3:
-            misses = 0
-            idx = np.flatnonzero(seg)
-            centres[r] = lo + (idx[0] + idx[-1]) / 2.0
-            lo, hi = max(lo, lo + int(idx[0]) - 2), min(hi, lo + int(idx[-1]) + 3)
-        else:
-            misses += 1
-            if misses >= params.gap_rows:
-                break
-    return counts, centres
+    wider mirror finger after the tip, is not counted (the paper's continuity, as a corridor).
+
+    Vectorised: each row's extent inside the starting corridor, a running max/min of those
+    extents (rows with fewer than 3 finger pixels do not narrow it), counts by prefix sums.
+    """
+    rows, cols = mask.shape
+    inside = mask[:, left: right + 1]
+    any_px = inside.sum(axis=1) >= 3
+    first = np.argmax(inside, axis=1) + left
+    last = right - np.argmax(inside[:, ::-1], axis=1)
+    lo_step = np.where(any_px, first - 2, left)
+    hi_step = np.where(any_px, last + 3, right + 1)
+    # The corridor of row r is narrowed by rows before r.
+    lo = np.maximum.accumulate(np.concatenate(([left], lo_step[:-1])))
+    hi = np.minimum.accumulate(np.concatenate(([right + 1], hi_step[:-1])))
+    hi = np.maximum(hi, lo)
+    prefix = np.zeros((rows, cols + 1), np.int32)
+    np.cumsum(mask, axis=1, out=prefix[:, 1:])
+    r = np.arange(rows)
+    counts = prefix[r, hi] - prefix[r, lo]
+    centres = (np.clip(first, lo, np.maximum(hi - 1, lo)) +
+               np.clip(last, lo, np.maximum(hi - 1, lo))) / 2.0
+    return counts.astype(np.int32), centres.astype(np.float64)
