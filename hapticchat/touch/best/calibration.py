@@ -142,35 +142,43 @@ def calibrate_best(triangle: np.ndarray, white: np.ndarray, black: np.ndarray,
                                "tilt the camera down a little and calibrate again")
     empty = black[rows, np.arange(width)[None, :]].astype(np.int16)
     image_pts, screen_pts, fingers = [], [], []
-    for k, ref in enumerate(references):
+    height = int(black.shape[0])
+    for ref in references:
         found = locate_fingers(ref.image, rows, empty, a, b, params)
+        # A finger that runs off the image bottom has no visible tip: not a reference.
+        found = [f for f in found if f.follow_v_px < height - 3]
         if not found:
-            raise CalibrationError(
-                f"reference {k + 1} ({ref.x_px:.0f}, {ref.y_px:.0f} px): no finger found; "
-                "keep the finger on the point inside the camera's view and capture again")
+            continue            # outside the camera's view: the others still fit the map
         finger = found[0]
         fingers.append(finger)
         image_pts.append((finger.tip_u_px, finger.tip_v_px))
         screen_pts.append((ref.x_px * screen.mm_per_px_x, ref.y_px * screen.mm_per_px_y))
     if len(image_pts) < 4:
-        raise CalibrationError(f"the best tracker needs at least 4 reference touches, got "
-                               f"{len(image_pts)}: capture the touchset's further references")
+        raise CalibrationError(
+            f"the best tracker needs at least 4 visible reference touches, got "
+            f"{len(image_pts)}: touch points inside the camera's view (or tilt it), capture again")
     src = np.array(image_pts, np.float64)
     dst = np.array(screen_pts, np.float64)
-    keep = np.ones(len(src), bool)
-    homography: np.ndarray = np.eye(3)
-    for _ in range(2):
-        found_h, _ = cv2.findHomography(src[keep], dst[keep], 0)
-        if found_h is None:
-            raise CalibrationError("reference touches are degenerate (collinear?); touch points "
-                                   "spread over the visible triangle and calibrate again")
-        homography = found_h
-        mapped = cv2.perspectiveTransform(src[None], homography)[0]
-        residual = np.hypot(*(mapped - dst).T)
-        new_keep = residual <= 3.0
-        if new_keep.sum() < 4 or (new_keep == keep).all():
-            break
-        keep = new_keep
+    # Robust: RANSAC (2 mm) when there are spare references, then a least-squares refit on
+    # the references within 3 mm.
+    if len(src) >= 6:
+        found_h, _ = cv2.findHomography(src, dst, cv2.RANSAC, 2.0)
+    else:
+        found_h, _ = cv2.findHomography(src, dst, 0)
+    if found_h is None:
+        raise CalibrationError("reference touches are degenerate (collinear?); touch points "
+                               "spread over the visible triangle and calibrate again")
+    homography: np.ndarray = found_h
+    mapped = cv2.perspectiveTransform(src[None], homography)[0]
+    residual = np.hypot(*(mapped - dst).T)
+    keep = residual <= 3.0
+    if keep.sum() >= 4:
+        refit, _ = cv2.findHomography(src[keep], dst[keep], 0)
+        if refit is not None:
+            homography = refit
+            mapped = cv2.perspectiveTransform(src[None], homography)[0]
+            residual = np.hypot(*(mapped - dst).T)
+    fingers = [f for f, k in zip(fingers, keep, strict=True) if k] or fingers
     widths = [finger_width_mm(homography, f) for f in fingers]
     return BestCalibration(
         screen=screen, camera_width_px=width, camera_height_px=int(black.shape[0]),
