@@ -49,7 +49,8 @@ def tracker_from_touchset(touchset: Touchset,
                           settings: TrackerSettings) -> tuple[AnyTracker, int]:
     """(tracker of `settings.method`, number of references it used)."""
     if settings.method == "best":
-        return BestTracker(best_calibration_from_touchset(touchset)), len(touchset.references)
+        best = BestTracker(best_calibration_from_touchset(touchset))
+        return best, best.calibration.references_used
     from hapticchat.bench.accuracy import calibrate_from_touchset, make_tracker
 
     return make_tracker(calibrate_from_touchset(touchset, settings), settings), 2
