@@ -240,7 +240,7 @@ async def run_demo_async(config: Config, options: DemoOptions, *,
         if options.touch == "truth":
             sensor = RendererTruthSensor(config)
         else:
-            print("demo: calibrating the touch camera (triangle pattern, two references)",
+            print("demo: calibrating the touch camera (triangle pattern, reference touches)",
                   file=sys.stderr, flush=True)
             sensor = await asyncio.to_thread(TrackedSensor, config)
     started_ms = clock.now_ms()

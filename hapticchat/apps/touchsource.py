@@ -4,10 +4,11 @@
 position and the image A's screen shows (B's live frame, letterboxed) and returns a `Sensed`
 sample or None when nothing is observed. `TrackedSensor` (the default, `--touch tracker`) is the
 real pipeline: it renders the synthetic touch camera's image of the finger over the displayed
-content and runs the tracker (`tracker.method` via `make_tracker`) on it, after calibrating once
-exactly as a user would (the triangle pattern, then the paper's two reference touches on a
-mid-grey screen). `RendererTruthSensor` (`--touch truth`) returns the renderer's ground truth, for
-machines too slow to render. Both run in a worker thread; rendering is the slow part.
+content and runs the tracker of `tracker.method` on it (`paper`: `make_tracker`; `best`: the
+`BestTracker`), after calibrating once exactly as a user would (the triangle pattern, then the
+paper's two reference touches on a mid-grey screen; `best` also the white and black captures and
+seven more references). `RendererTruthSensor` (`--touch truth`) returns the renderer's ground
+truth, for machines too slow to render. Both run in a worker thread; rendering is the slow part.
 
 The demo's touch camera (`demo_scene`): 640×360 with a 62° horizontal field of view, on a short
 stalk 80 mm above the top border of the displayed area and 45 mm in front of the glass, axis
@@ -33,6 +34,9 @@ from hapticchat.settings import Config, ScreenSettings
 from hapticchat.sim import CameraModel, Finger, Renderer, SceneSpec
 from hapticchat.sim.backgrounds import load_background, triangle_pattern
 from hapticchat.touch import ReferenceCapture, calibrate
+from hapticchat.touch.best.calibration import calibrate_best
+from hapticchat.touch.best.setup import AnyTracker
+from hapticchat.touch.best.tracker import BestTracker
 
 __all__ = [
     "DEMO_CAMERA_TEXT",
@@ -103,17 +107,28 @@ class TrackedSensor:
         # lengths come out short), on white its mirror image merges with it (too long).
         grey = load_background("grey", screen)
         triangle = self.renderer.render(triangle_pattern(screen), None, self.rng).image
+        # The paper's references: the midline at H/3, and 101 px right of it at 22H/30; the best
+        # method takes more, spread over the region the demo touches.
+        points = [(screen.width_mm / 2, screen.height_mm / 3),
+                  (screen.width_mm / 2 + 101.0 * (screen.width_px / 1280.0)
+                   * screen.mm_per_px_x, 22 * screen.height_mm / 30)]
+        if config.tracker.method == "best":
+            points += [(screen.width_mm / 2 + dx, y) for y in (70.0, 140.0, 210.0)
+                       for dx in (-70.0, 70.0)] + [(screen.width_mm / 2, 70.0)]
         refs = []
-        # The paper's references: the midline at H/3, and 101 px right of it at 22H/30.
-        for x_mm, y_mm in ((screen.width_mm / 2, screen.height_mm / 3),
-                           (screen.width_mm / 2 + 101.0 * (screen.width_px / 1280.0)
-                            * screen.mm_per_px_x, 22 * screen.height_mm / 30)):
+        for x_mm, y_mm in points:
             finger = dataclasses.replace(_finger(x_mm, y_mm), elevation_deg=10.0)
             image = self.renderer.render(grey, finger, self.rng).image
             refs.append(ReferenceCapture(image, x_mm / screen.mm_per_px_x,
                                          y_mm / screen.mm_per_px_y))
-        self.calibration = calibrate(triangle, refs, screen, config.tracker)
-        self.tracker = make_tracker(self.calibration, config.tracker)
+        self.tracker: AnyTracker
+        if config.tracker.method == "best":
+            white = self.renderer.render(load_background("white", screen), None, self.rng).image
+            empty = self.renderer.render(black, None, self.rng).image
+            self.tracker = BestTracker(calibrate_best(triangle, white, empty, refs, screen))
+        else:
+            self.tracker = make_tracker(calibrate(triangle, refs, screen, config.tracker),
+                                        config.tracker)
         self.name = (f"tracker ({config.tracker.method}) on the rendered touch camera "
                      f"({DEMO_CAMERA_TEXT})")
         self.samples = 0

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 import subprocess
 import sys
+from typing import Literal
 
 import numpy as np
 import pytest
@@ -16,7 +18,7 @@ from hapticchat.apps.media import demo_clip
 from hapticchat.apps.touchsource import TrackedSensor
 from hapticchat.body import BodyRegions
 from hapticchat.paths import project_root
-from hapticchat.settings import Config
+from hapticchat.settings import Config, TrackerSettings
 
 KEYS = {"touches", "hits", "activations", "jacket_ack_ms", "video_fps", "dropped_messages",
         "errors", "touch_error_mm", "touch_source"}
@@ -42,9 +44,11 @@ def test_demo_truth_json_hits_every_scripted_box_and_moves_video_both_ways() -> 
     assert "renderer truth" in result.stderr and "Traceback" not in result.stderr
 
 
-def test_tracked_sensor_hits_each_scripted_box_within_15_mm() -> None:
+@pytest.mark.parametrize("method", ["paper", "best"])
+def test_tracked_sensor_hits_each_scripted_box_within_15_mm(
+        method: Literal["paper", "best"]) -> None:
     """The real pipeline: render the finger over B's letterboxed frame and track it."""
-    config = Config()
+    config = dataclasses.replace(Config(), tracker=TrackerSettings(method=method))
     sensor = TrackedSensor(config)
     frame = demo_clip().read()
     assert frame is not None
