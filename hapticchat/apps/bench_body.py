@@ -1,6 +1,6 @@
 """`hapticchat bench body`: milliseconds of face detection plus layout per 640×480 frame.
 
-The speed goal of issue 6 (≤ 15 ms per frame on one core at the default settings) lives here,
+The speed goal (≤ 15 ms per frame on one core at the default settings) lives here,
 not in unit tests. OpenCV is held to one thread. The frames are a synthetic remote video: the
 astronaut photograph from scikit-image (a test dependency) moving and growing across a wall, or
 any video file given with `--video`. Three costs are measured over the same frames: the

@@ -2,7 +2,7 @@
 
 Calibrates the tracker from the touchset's triangle capture and its first two references, locates
 every frame (timing the locate step alone), scores the answers with `hapticchat.bench.scoring`,
-and renders the table, the JSON document issue 4 specifies and the Fig. 15-style boxplots.
+and renders the table, the JSON report (`--json`) and the Fig. 15-style boxplots.
 Touchsets are read only through `hapticchat.sim.touchset`.
 """
 
@@ -134,7 +134,7 @@ def _group_json(group: GroupStats) -> dict[str, Any]:
 
 
 def report_to_json(report: AccuracyReport) -> dict[str, Any]:
-    """The document of issue 4 (`null` where the table prints `F`)."""
+    """The `--json` report (`null` where the table prints `F`)."""
     return {
         "touchset": report.touchset, "method": report.method, "options": report.options,
         "references_used": report.references_used,

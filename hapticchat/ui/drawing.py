@@ -6,7 +6,7 @@ window size) land on the same drawing. A touch that goes down on a button presse
 while drawing is started, a touch draws a stroke. Points are smoothed causally (an exponential
 moving average, so a point once sent to the page never changes) and points closer than
 `min_step` are skipped. The buttons sit along the bottom of the screen because the touch camera
-on the top bezel sees the lower part of the screen best (GEOMETRY.md, "visible region").
+on the top bezel sees the lower part of the screen best (docs/geometry.md, "Visible region").
 """
 
 from __future__ import annotations

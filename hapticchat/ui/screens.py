@@ -3,10 +3,11 @@
 The calibration page displays exactly these images (sent as frames and stretched to the
 full-screen view, so screen pixel (x, y) is where the user sees it), and the touchset records
 exactly these as `displayed`, so a recorded or synthetic capture always matches its pattern.
-The reference points are the paper's (GEOMETRY.md, touchset.md): the horizontal midpoint at 1/3
-of the height, and 101 px (of 1280, scaled) right of it at 22/30 of the height. The five
-verification dots (the paper's Fig. 12 procedure) lie inside the camera's visible triangle.
-`Steadiness` decides when a finger has rested on a dot long enough to capture.
+The reference points are the paper's (docs/geometry.md and the touchset format): the
+horizontal midpoint at 1/3 of the height, and 101 px (of 1280, scaled) right of it at 22/30 of
+the height. The five verification dots (the paper's Fig. 12 procedure) lie inside the
+camera's visible triangle. `Steadiness` decides when a finger has rested on a dot long
+enough to capture.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """Through a link that drops, corrupts and duplicates bytes, commands run exactly once or fail
-visibly, and no motor outlives its lease (issue 7, "Done when")."""
+visibly, and no motor outlives its lease (the link's safety requirements)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The renderer against closed-form geometry (GEOMETRY.md) and the paper's visual cues."""
+"""The renderer against closed-form geometry (docs/geometry.md) and the paper's visual cues."""
 
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ def black() -> np.ndarray:
 
 
 def closed_form_v(cam: CameraModel, y_mm: float, z_mm: float = 0.0) -> float:
-    """GEOMETRY.md: v = c_y + f_y·(z_c − z)/D with D = y + e (axis parallel to the screen)."""
+    """docs/geometry.md: v = c_y + f_y·(z_c − z)/D with D = y + e (axis parallel to the screen)."""
     e, z_c = -cam.position_mm[1], cam.position_mm[2]
     return cam.cy + cam.fy * (z_c - z_mm) / (y_mm + e)
 

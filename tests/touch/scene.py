@@ -1,4 +1,4 @@
-"""A tiny pinhole scene drawn with numpy, for the tracker's unit tests (GEOMETRY.md's model)."""
+"""A tiny pinhole scene drawn with numpy for the tracker's unit tests (docs/geometry.md)."""
 
 from __future__ import annotations
 

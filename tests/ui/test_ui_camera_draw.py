@@ -46,7 +46,7 @@ async def test_a_webcam_tap_presses_start_and_a_webcam_stroke_draws(
                  * screen.height_mm)
     line_from, line_to = (150.0, 170.0), (230.0, 200.0)
     # The finger comes straight down onto the screen (the paper's tracker cannot tell a hover
-    # from a touch, so a hovering approach would draw: that is issue 5's tracker's job).
+    # from a touch, so a hovering approach would draw; the improved tracker tells them apart).
     line = [Finger(line_from[0] + (line_to[0] - line_from[0]) * k / 13,
                    line_from[1] + (line_to[1] - line_from[1]) * k / 13) for k in range(14)]
     script = [None, None, *[tap] * 6, None, None, None, None, *line, None, None, None, None]
