@@ -457,6 +457,8 @@ def _add_demo(subparsers: Subparsers) -> None:
     parser.add_argument("--touch", choices=("tracker", "truth"), default="tracker",
                         help="A's touches: tracker (default: the rendered touch camera and "
                         "the tracker) or truth (the renderer's ground truth, for slow machines)")
+    parser.add_argument("--ui", action="store_true",
+                        help="open A's call view in the browser: B full-screen with the regions")
     parser.set_defaults(run=_run_demo)
 
 
@@ -464,7 +466,7 @@ def _run_demo(args: argparse.Namespace, config: Config) -> int:
     from hapticchat.apps.demo import DemoOptions, run_demo
 
     return run_demo(config, DemoOptions(duration_s=args.duration, as_json=args.json,
-                                        jacket=args.jacket, touch=args.touch))
+                                        jacket=args.jacket, touch=args.touch, ui=args.ui))
 
 
 # --- bench: every benchmark adds its `_add_bench_X` to _BENCH --------------------------------

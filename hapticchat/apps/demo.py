@@ -70,6 +70,7 @@ class DemoOptions:
     gap_ms: float = 250.0
     touch: str = "tracker"  # or "truth": the renderer's ground truth, nothing rendered
     sample_hz: float = 8.0
+    ui: bool = False  # also show A's call view (B full-screen, regions, touches) in a browser
 
 
 @dataclass
@@ -282,7 +283,14 @@ async def run_demo_async(config: Config, options: DemoOptions, *,
         a = CallPeer(signaling, settings, video=LocalVideo(toucher_image()), name="A")
         tasks = [asyncio.create_task(b.run()), asyncio.create_task(a.run())]
         regions = RemoteRegions(a, config.body)
+        view_tasks: list[asyncio.Task[None]] = []
+        view = None
         try:
+            if options.ui:
+                from hapticchat.apps.call_ui import serve_call_view
+
+                view, view_tasks = await serve_call_view(config, a)
+                progress(f"A's call view at {view.server.url} (clicks there touch B too)")
             await asyncio.wait_for(asyncio.gather(a.connected.wait(), b.connected.wait()), 15)
             progress(f"call connected in {clock.now_ms() - started_ms:.0f} ms; touches via "
                      f"{sensor.name}; jacket: {options.jacket}")
@@ -300,6 +308,10 @@ async def run_demo_async(config: Config, options: DemoOptions, *,
                          "see the finger")
             summary.video_fps = {"a_to_b": b.remote.mean_fps(), "b_to_a": a.remote.mean_fps()}
         finally:
+            for view_task in view_tasks:
+                view_task.cancel()
+            if view is not None:
+                await view.stop()
             await regions.close()
             for peer in (a, b):
                 await peer.close()
