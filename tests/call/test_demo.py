@@ -7,6 +7,8 @@ import json
 import re
 import subprocess
 import sys
+import urllib.request
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -97,3 +99,28 @@ def test_demo_tracked_json_hits_every_scripted_box() -> None:
     assert 0 < summary["touch_error_mm"]["p50"] < 15.0, summary
     assert summary["touch_error_mm"]["p50"] <= summary["touch_error_mm"]["p95"]
     assert summary["dropped_messages"] == 0 and summary["errors"] == 0
+
+
+def test_demo_ui_serves_the_call_view_during_the_call(tmp_path: Path) -> None:
+    config = tmp_path / "ui.yaml"
+    config.write_text("ui:\n  port: 0\n  open_browser: false\n")
+    process = subprocess.Popen(
+        [sys.executable, "-m", "hapticchat", "--config", str(config), "demo", "--ui",
+         "--duration", "4", "--touch", "truth"],
+        cwd=project_root(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert process.stderr is not None
+        url = None
+        for line in process.stderr:
+            found = re.search(r"call view at (http://127\.0\.0\.1:\d+/)", line)
+            if found:
+                url = found.group(1)
+                break
+        assert url is not None, "the demo never announced its call view"
+        with urllib.request.urlopen(url, timeout=10) as response:
+            page = response.read().decode("utf-8")
+        assert response.status == 200 and "<html" in page.lower()
+        _, rest = process.communicate(timeout=120)
+        assert process.returncode == 0, rest
+    finally:
+        process.kill()
