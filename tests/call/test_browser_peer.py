@@ -10,15 +10,15 @@ from aiohttp import web
 
 from hapticchat.apps.callparts import LayoutSharer
 from hapticchat.apps.media import demo_clip
+from hapticchat.apps.wearer import open_wearer
 from hapticchat.call import (
     CallPeer,
     LocalVideo,
-    MemorySink,
     ServerOptions,
     WebSocketSignaling,
     make_app,
 )
-from hapticchat.settings import BodySettings, CallSettings
+from hapticchat.settings import BodySettings, CallSettings, Config
 from tests.conftest import require_tools
 
 pytestmark = pytest.mark.browser
@@ -52,11 +52,19 @@ async def test_browser_peer_exchanges_video_and_a_click_runs_the_wearers_box(
     require_tools("chromium", install="apt-get install chromium")
     from playwright.async_api import async_playwright
 
-    sink = MemorySink()
+    # The Python side wears the jacket emulator: a click must run that box's real motors.
+    jacket = await open_wearer("emulator", Config())
+    motors = jacket.motors_for(5)
+    assert motors, "the default layout has motors under box 05"
+
+    def running() -> set[int]:
+        return {m for m, level in enumerate(jacket.motor_levels()) if level > 0}
+
     settings = CallSettings(haptics_accept="always", rejoin_delay_ms=50)
     video = LocalVideo(demo_clip())
     wearer = CallPeer(lambda: WebSocketSignaling(f"ws://{base_url}/ws", "web"), settings,
-                      video=video, sink=sink, name="python")
+                      video=video, sink=jacket.sink, caps=jacket.caps,
+                      layout=jacket.layout_name, boxes=jacket.boxes, name="python")
     sharer = LayoutSharer(wearer, video, BodySettings())
     task = asyncio.create_task(wearer.run())
     sharer.start()
@@ -81,18 +89,18 @@ async def test_browser_peer_exchanges_video_and_a_click_runs_the_wearers_box(
             await page.mouse.move(point["x"], point["y"])
             await page.mouse.down()
             for _ in range(100):
-                if 5 in sink.active:
+                if running():
                     break
                 await asyncio.sleep(0.01)
-            assert 5 in sink.active
+            assert set(motors) <= running()
             await asyncio.sleep(0.5)  # held: the page renews the lease
-            assert 5 in sink.active
+            assert set(motors) <= running()
             await page.mouse.up()
             for _ in range(100):
-                if not sink.active:
+                if not running():
                     break
                 await asyncio.sleep(0.01)
-            assert not sink.active
+            assert not running()
             assert wearer.remote_hello is not None and not wearer.remote_hello.jacket
             assert wearer.stats.dropped_total == 0
         finally:
@@ -100,3 +108,4 @@ async def test_browser_peer_exchanges_video_and_a_click_runs_the_wearers_box(
             await sharer.close()
             await wearer.close()
             await asyncio.wait_for(task, 10)
+            await jacket.close()
