@@ -21,12 +21,11 @@ from dataclasses import dataclass
 from typing import Any, Protocol
 
 from hapticchat.apps.jacketsink import JacketSink
-from hapticchat.call.policy import HapticSink, MemorySink, WearerCaps
+from hapticchat.call.policy import HapticsCaps, HapticSink, MemorySink
 from hapticchat.errors import JacketError
 from hapticchat.jacket.driver import JacketDriver
 from hapticchat.jacket.emulator import JacketEmulator
-from hapticchat.jacket.mapping import WearerCaps as JacketCaps
-from hapticchat.jacket.mapping import load_layout
+from hapticchat.jacket.mapping import WearerCaps, load_layout
 from hapticchat.paths import project_root
 from hapticchat.settings import Config
 
@@ -44,7 +43,7 @@ def _no_levels() -> tuple[int, ...]:
 @dataclass(frozen=True)
 class Wearer:
     sink: HapticSink
-    caps: WearerCaps
+    caps: HapticsCaps
     layout_name: str
     boxes: tuple[int, ...]
     motors_for: Callable[[int], tuple[int, ...]]
@@ -60,7 +59,7 @@ async def open_wearer(spec: str, config: Config) -> Wearer:
     layout = load_layout(settings.layout)
     boxes = tuple(range(1 + layout.box_count))
     if spec == "none":
-        caps = WearerCaps(settings.max_intensity, settings.max_lease_ms)
+        caps = HapticsCaps(settings.max_intensity, settings.max_lease_ms)
         return Wearer(MemorySink(), caps, "none", boxes, layout.motors_for, present=False)
     simulation: _Simulation | None = None
     url = spec
@@ -77,7 +76,7 @@ async def open_wearer(spec: str, config: Config) -> Wearer:
         if simulation is not None:
             simulation.close()
         raise
-    jacket_caps = JacketCaps.from_settings(settings, driver.hello)
+    jacket_caps = WearerCaps.from_settings(settings, driver.hello)
     sink = JacketSink(driver, layout, jacket_caps, smooth=settings.smooth_rendering)
 
     async def close() -> None:
@@ -90,7 +89,7 @@ async def open_wearer(spec: str, config: Config) -> Wearer:
             return ()
         return tuple(m.intensity for m in driver.emulator.motors)
 
-    return Wearer(sink, WearerCaps(jacket_caps.max_intensity, jacket_caps.max_lease_ms),
+    return Wearer(sink, HapticsCaps(jacket_caps.max_intensity, jacket_caps.max_lease_ms),
                   layout.name, boxes, layout.motors_for, close, True, levels)
 
 

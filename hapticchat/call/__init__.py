@@ -16,11 +16,11 @@ from hapticchat.call.messages import SignalMessage
 from hapticchat.call.peer import CallPeer, HapticRecord, PeerStats
 from hapticchat.call.policy import (
     Activation,
+    HapticsCaps,
     HapticSink,
     HapticsPolicy,
     MemorySink,
     RateLimiter,
-    WearerCaps,
 )
 from hapticchat.call.rooms import RoomHub
 from hapticchat.call.schema import Hello, MessageError, Stop, Touch, decode, encode
@@ -33,6 +33,7 @@ __all__ = [
     "CallPeer",
     "HapticRecord",
     "HapticSink",
+    "HapticsCaps",
     "HapticsPolicy",
     "Hello",
     "LocalVideo",
@@ -50,7 +51,6 @@ __all__ = [
     "SourceVideoTrack",
     "Stop",
     "Touch",
-    "WearerCaps",
     "WebSocketSignaling",
     "decode",
     "encode",

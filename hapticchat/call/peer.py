@@ -36,13 +36,13 @@ from hapticchat.call.media import LocalVideo, RemoteVideo
 from hapticchat.call.messages import SignalMessage
 from hapticchat.call.policy import (
     Activate,
+    HapticsCaps,
     HapticSink,
     HapticsPolicy,
     PolicyAction,
     RateLimiter,
     Release,
     StopAll,
-    WearerCaps,
 )
 from hapticchat.call.schema import (
     Hello,
@@ -115,7 +115,7 @@ class CallPeer:
 
     def __init__(self, signaling: Callable[[], Signaling], settings: CallSettings, *,
                  video: LocalVideo | None = None, sink: HapticSink | None = None,
-                 caps: WearerCaps | None = None, layout: str = "",
+                 caps: HapticsCaps | None = None, layout: str = "",
                  boxes: tuple[int, ...] = (),
                  ask_consent: Callable[[], Awaitable[bool]] | None = None,
                  on_haptic: Callable[[HapticRecord], None] | None = None,
@@ -124,7 +124,7 @@ class CallPeer:
         self.settings = settings
         self.video = video
         self.sink = sink
-        self.policy = HapticsPolicy(settings.haptics_accept, caps or WearerCaps())
+        self.policy = HapticsPolicy(settings.haptics_accept, caps or HapticsCaps())
         self.layout = layout
         self.boxes = boxes
         self._ask_consent = ask_consent

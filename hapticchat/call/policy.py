@@ -21,13 +21,13 @@ __all__ = [
     "Activate",
     "Activation",
     "HapticSink",
+    "HapticsCaps",
     "HapticsPolicy",
     "MemorySink",
     "PolicyAction",
     "RateLimiter",
     "Release",
     "StopAll",
-    "WearerCaps",
 ]
 
 AcceptMode = Literal["ask", "always", "never"]
@@ -63,7 +63,9 @@ class HapticSink(Protocol):
 
 
 @dataclass(frozen=True)
-class WearerCaps:
+class HapticsCaps:
+    """The wearer's caps on incoming touches (the jacket applies its own `WearerCaps` too)."""
+
     max_intensity: float = 1.0
     max_lease_ms: int = 1000
 
@@ -109,7 +111,7 @@ class RateLimiter:
 class HapticsPolicy:
     """Consent, caps and the one active box of the wearer's side."""
 
-    def __init__(self, accept: AcceptMode, caps: WearerCaps) -> None:
+    def __init__(self, accept: AcceptMode, caps: HapticsCaps) -> None:
         self.accept = accept
         self.caps = caps
         initial: dict[str, Consent] = {"ask": "ask", "always": "granted", "never": "denied"}

@@ -13,11 +13,11 @@ from aiohttp import web
 from hapticchat import clock
 from hapticchat.call import (
     CallPeer,
+    HapticsCaps,
     LocalVideo,
     MemorySignalingServer,
     MemorySink,
     ServerOptions,
-    WearerCaps,
     WebSocketSignaling,
     make_app,
 )
@@ -112,7 +112,7 @@ async def test_hostile_peer_is_clamped_rate_limited_and_logged(
     sink = MemorySink()
     a = CallPeer(lambda: server.client("r"), call_settings, name="A")
     b = CallPeer(lambda: server.client("r"), call_settings, sink=sink, name="B",
-                 caps=WearerCaps(max_intensity=0.5, max_lease_ms=400))
+                 caps=HapticsCaps(max_intensity=0.5, max_lease_ms=400))
     pairs = [(a, await start_peer(a)), (b, await start_peer(b))]
     await connected(a, b)
     assert a._call is not None

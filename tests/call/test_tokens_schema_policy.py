@@ -10,11 +10,11 @@ import pytest
 
 from hapticchat.call.policy import (
     Activate,
+    HapticsCaps,
     HapticsPolicy,
     RateLimiter,
     Release,
     StopAll,
-    WearerCaps,
 )
 from hapticchat.call.schema import Hello, MessageError, Stop, Touch, decode, encode
 from hapticchat.call.tokens import load_or_create_secret, make_token, verify_token
@@ -86,7 +86,7 @@ def greedy(seq: int, box: int | None, phase: str = "down") -> Touch:
 
 
 def test_policy_clamps_intensity_and_lease_to_the_wearers_caps() -> None:
-    policy = HapticsPolicy("always", WearerCaps(max_intensity=0.4, max_lease_ms=500))
+    policy = HapticsPolicy("always", HapticsCaps(max_intensity=0.4, max_lease_ms=500))
     (action,) = policy.on_message(greedy(1, 3), t_ms=0.0)
     assert isinstance(action, Activate)
     assert action.activation.intensity == pytest.approx(0.4)
@@ -94,7 +94,7 @@ def test_policy_clamps_intensity_and_lease_to_the_wearers_caps() -> None:
 
 
 def test_policy_releases_the_old_box_when_the_finger_moves_on() -> None:
-    policy = HapticsPolicy("always", WearerCaps())
+    policy = HapticsPolicy("always", HapticsCaps())
     policy.on_message(greedy(1, 3), t_ms=0.0)
     actions = policy.on_message(greedy(2, 4, "move"), t_ms=10.0)
     assert actions[0] == Release(3)
@@ -104,11 +104,11 @@ def test_policy_releases_the_old_box_when_the_finger_moves_on() -> None:
 
 
 def test_consent_gates_touches_and_mute_stops_at_once() -> None:
-    never = HapticsPolicy("never", WearerCaps())
+    never = HapticsPolicy("never", HapticsCaps())
     assert never.on_message(greedy(1, 3), t_ms=0.0) == []
     never.grant()
     assert never.consent == "denied"
-    ask = HapticsPolicy("ask", WearerCaps())
+    ask = HapticsPolicy("ask", HapticsCaps())
     assert ask.on_message(greedy(1, 3), t_ms=0.0) == []
     ask.grant()
     assert isinstance(ask.on_message(greedy(2, 3), t_ms=1.0)[0], Activate)
@@ -118,7 +118,7 @@ def test_consent_gates_touches_and_mute_stops_at_once() -> None:
 
 
 def test_watchdog_expiry_after_the_renewal_gap() -> None:
-    policy = HapticsPolicy("always", WearerCaps())
+    policy = HapticsPolicy("always", HapticsCaps())
     policy.on_message(greedy(1, 3), t_ms=100.0)
     assert not policy.expired(390.0, watchdog_ms=300)
     assert policy.expired(401.0, watchdog_ms=300)
