@@ -416,7 +416,10 @@ def _add_call(subparsers: Subparsers) -> None:
     parser.add_argument("--signal", metavar="URL", help="signaling WebSocket URL "
                         "(default: call.signal_url)")
     parser.add_argument("--token", help="room token from `hapticchat signal token ROOM`")
-    parser.add_argument("--touch-camera", metavar="N", help="the touch webcam (index or file)")
+    parser.add_argument("--touch-camera", metavar="N",
+                        help="the touch webcam (index or video file); needs --calib and --ui")
+    parser.add_argument("--calib", type=Path, metavar="FILE",
+                        help="the touch camera's calibration (from `hapticchat calibrate`)")
     parser.add_argument("--chat-camera", default="0", metavar="N",
                         help="the chat webcam: index, video file, frame folder, or demo")
     parser.add_argument("--jacket", metavar="URL|emulator|simavr|none",
@@ -435,7 +438,7 @@ def _run_call(args: argparse.Namespace, config: Config) -> int:
     return run_call(config, CallOptions(
         room=args.room or config.call.room, signal_url=args.signal or config.call.signal_url,
         token=args.token if args.token is not None else config.call.token,
-        touch_camera=args.touch_camera, chat_camera=args.chat_camera,
+        touch_camera=args.touch_camera, calib=args.calib, chat_camera=args.chat_camera,
         jacket=args.jacket or config.jacket.port, duration_s=args.duration,
         loopback=args.loopback, ui=args.ui))
 

@@ -3,8 +3,9 @@
 Composition only: the chat camera (`--chat-camera`: index, video file, frame folder or `demo`)
 becomes the outgoing video; the remote video feeds body regions off the event loop; incoming
 touches pass the wearer's policy (consent asked on this terminal in `ask` mode) and drive the
-jacket from `--jacket`. Touches of our own come from a `TouchInput` (the touch-camera tracker
-when `--touch-camera` is given and the tracker is installed). Status lines go to stderr every few
+jacket from `--jacket`. Touches of our own come from the call view (`--ui`): the page's mouse or
+touch screen, and with `--touch-camera N --calib FILE` the webcam tracker, whose screen pixels
+land on the full-screen view exactly as a click would. Status lines go to stderr every few
 seconds; Ctrl-C hangs up.
 """
 
@@ -14,6 +15,8 @@ import asyncio
 import contextlib
 import sys
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from hapticchat import clock
 from hapticchat.apps.callparts import LayoutSharer, RemoteRegions
@@ -29,6 +32,10 @@ from hapticchat.call import (
 from hapticchat.errors import CallError
 from hapticchat.settings import CallSettings, Config
 
+if TYPE_CHECKING:
+    from hapticchat.apps.camera_touch import CameraTouches
+    from hapticchat.ui.server import UIServer
+
 __all__ = ["CallOptions", "run_call"]
 
 
@@ -38,6 +45,7 @@ class CallOptions:
     signal_url: str
     token: str = ""
     touch_camera: str | None = None
+    calib: Path | None = None
     chat_camera: str = "0"
     jacket: str = "emulator"
     duration_s: float | None = None
@@ -76,9 +84,9 @@ class _HapticPrinter:
 
 
 async def _run(config: Config, options: CallOptions) -> None:
-    if options.touch_camera is not None:
-        raise CallError("--touch-camera: the touch-camera tracker is not part of this build "
-                        "yet; join without it (you can still be touched)")
+    if options.touch_camera is not None and (options.calib is None or not options.ui):
+        raise CallError("--touch-camera needs --calib FILE (from `hapticchat calibrate`) and "
+                        "--ui (the call view is the screen your finger touches)")
     if options.loopback:
         restrict_ice_to_loopback()
     settings = CallSettings(**{**config.call.__dict__, "signal_url": options.signal_url,
@@ -108,6 +116,12 @@ async def _run(config: Config, options: CallOptions) -> None:
 
         view, view_tasks = await serve_call_view(config, peer)
         _status(f"call view at {view.server.url}")
+    camera = None
+    if options.touch_camera is not None and options.calib is not None and view is not None:
+        camera = _camera_touches(config, options.touch_camera, options.calib, view.server)
+        camera.start()
+        _status(f"touch camera {options.touch_camera}: touches from the tracker "
+                f"({config.tracker.method})")
     try:
         was_connected = False
         while not task.done():
@@ -129,6 +143,8 @@ async def _run(config: Config, options: CallOptions) -> None:
         if task.done():
             task.result()  # a refusal on join: one clear line
     finally:
+        if camera is not None:
+            await camera.stop()
         for view_task in view_tasks:
             view_task.cancel()
         if view is not None:
@@ -140,6 +156,21 @@ async def _run(config: Config, options: CallOptions) -> None:
             await asyncio.wait_for(task, 10)
         await video.close()
         await wearer.close()
+
+
+def _camera_touches(config: Config, spec: str, calib: Path, server: UIServer) -> CameraTouches:
+    """Webcam -> tracker -> touch events on the call view (and its bumped-camera warning)."""
+    from hapticchat.apps.camera_touch import CameraTouches, border_warning, ui_touch_sink
+    from hapticchat.apps.touch_camera import open_touch_camera
+    from hapticchat.apps.tracking import load_calibration, tracker_settings
+    from hapticchat.touch.tracker import TouchTracker
+
+    calibration = load_calibration(calib)
+    # A calibration file holds the paper method's model (the best tracker has no file yet).
+    tracker = TouchTracker(calibration, tracker_settings(config, method="paper"))
+    return CameraTouches(open_touch_camera(config, spec), tracker,
+                         ui_touch_sink(server, config.screen),
+                         on_frame=border_warning(server, calibration.border_v_px))
 
 
 def run_call(config: Config, options: CallOptions) -> int:
