@@ -2,8 +2,8 @@
 
 Composition only: the chat camera (`--chat-camera`: index, video file, frame folder or `demo`)
 becomes the outgoing video; the remote video feeds body regions off the event loop; incoming
-touches pass the wearer's policy (consent asked on this terminal in `ask` mode) and drive the
-jacket from `--jacket`. Touches of our own come from the call view (`--ui`): the page's mouse or
+touches pass the wearer's policy (in `ask` mode consent is asked in the call view with `--ui`,
+else on this terminal) and drive the jacket from `--jacket`. Touches of our own come from the call view (`--ui`): the page's mouse or
 touch screen, and with `--touch-camera N --calib FILE` the webcam tracker, whose screen pixels
 land on the full-screen view exactly as a click would. Status lines go to stderr every few
 seconds; Ctrl-C hangs up.
@@ -33,6 +33,7 @@ from hapticchat.errors import CallError
 from hapticchat.settings import CallSettings, Config
 
 if TYPE_CHECKING:
+    from hapticchat.apps.call_view import CallView
     from hapticchat.apps.camera_touch import CameraTouches
     from hapticchat.ui.server import UIServer
 
@@ -67,6 +68,12 @@ async def _ask_on_terminal() -> bool:
     return answer.strip().lower() in ("y", "yes")
 
 
+async def _ask(views: list[CallView]) -> bool:
+    if views:
+        return await views[0].server.ask_consent("the peer")
+    return await _ask_on_terminal()
+
+
 class _HapticPrinter:
     """One status line per box the jacket starts, and one when it stops (not per renewal)."""
 
@@ -96,11 +103,12 @@ async def _run(config: Config, options: CallOptions) -> None:
                        width_px=settings.video_width_px, height_px=settings.video_height_px,
                        fps=settings.video_fps)
     wearer = await open_wearer(options.jacket, config)
+    views: list[CallView] = []  # the call view, once it runs, asks for consent on screen
     peer = CallPeer(lambda: WebSocketSignaling(settings.signal_url, settings.room,
                                                settings.token),
                     settings, video=video, sink=wearer.sink if wearer.present else None,
                     caps=wearer.caps, layout=wearer.layout_name, boxes=wearer.boxes,
-                    ask_consent=_ask_on_terminal, on_haptic=_HapticPrinter(), name="call")
+                    ask_consent=lambda: _ask(views), on_haptic=_HapticPrinter(), name="call")
     task = asyncio.create_task(peer.run())
     regions = RemoteRegions(peer, config.body)
     regions.start()
@@ -115,6 +123,7 @@ async def _run(config: Config, options: CallOptions) -> None:
         from hapticchat.apps.call_ui import serve_call_view
 
         view, view_tasks = await serve_call_view(config, peer)
+        views.append(view)
         _status(f"call view at {view.server.url}")
     camera = None
     if options.touch_camera is not None and options.calib is not None and view is not None:
