@@ -3,10 +3,10 @@
 Composition only: the chat camera (`--chat-camera`: index, video file, frame folder or `demo`)
 becomes the outgoing video; the remote video feeds body regions off the event loop; incoming
 touches pass the wearer's policy (in `ask` mode consent is asked in the call view with `--ui`,
-else on this terminal) and drive the jacket from `--jacket`. Touches of our own come from the call view (`--ui`): the page's mouse or
-touch screen, and with `--touch-camera N --calib FILE` the webcam tracker, whose screen pixels
-land on the full-screen view exactly as a click would. Status lines go to stderr every few
-seconds; Ctrl-C hangs up.
+else on this terminal) and drive the jacket from `--jacket`. Touches of our own come from the
+call view (`--ui`): the page's mouse or touch screen, and with `--touch-camera N --calib FILE`
+the webcam tracker, whose screen pixels land on the full-screen view exactly as a click would.
+Status lines go to stderr every few seconds; Ctrl-C hangs up.
 """
 
 from __future__ import annotations
