@@ -27,7 +27,7 @@ from hapticchat.apps.tracking import save_calibration, tracker_settings
 from hapticchat.errors import CalibrationError
 from hapticchat.settings import Config, ScreenSettings, TrackerSettings
 from hapticchat.sources import CapturedFrame, FrameSource
-from hapticchat.touch.border import Border, detect_border
+from hapticchat.touch.border import Border
 from hapticchat.touch.calibration import Calibration, ReferenceCapture, calibrate
 from hapticchat.touch.finger import find_finger
 from hapticchat.touch.tracker import TouchTracker
@@ -35,7 +35,6 @@ from hapticchat.ui.screens import (
     ScreenPoint,
     dot_screen,
     reference_points,
-    triangle_pattern,
     verification_points,
 )
 from hapticchat.ui.server import UIServer
@@ -116,31 +115,8 @@ class LiveCalibration(GuidedFlow):
                 return calibration
 
     async def _border(self) -> tuple[Border, np.ndarray]:
-        while True:
-            self.border_v_px = None
-            self.step("triangle", "Capturing the screen's border",
-                      "Keep the camera still.", panel=False)
-            await self.show(triangle_pattern(self.screen))
-            capture = (await self.frame()).image
-            try:
-                border = detect_border(capture)
-            except CalibrationError as exc:
-                self.display.show(dot_screen(self.screen, None))
-                self.step("border", "The border was not found", str(exc), error=True,
-                          show_preview=True, buttons=[Button("retry", "Try again", primary=True)])
-                await self.button("retry")
-                continue
-            self.border_v_px = border.v_px
-            self.display.show(dot_screen(self.screen, None))
-            frame = await self.frame()
-            self.preview(frame, force=True)
-            self.step("border", "Is the yellow line on the screen's bottom edge?",
-                      f"The bottom border was found at camera row {border.v_px:.1f} (roll "
-                      f"{border.roll_deg:.1f}°). If the line is off, move the camera and retry.",
-                      show_preview=True, buttons=[Button("retry", "Retry"),
-                                                  Button("continue", "Continue", primary=True)])
-            if await self.button("retry", "continue") == "continue":
-                return border, capture
+        border, _, capture = await self.capture_border("Keep the camera still.")
+        return border, capture
 
     def _finger(self, border: Border) -> Observe:
         def observe(frame: CapturedFrame) -> tuple[float, float] | None:

@@ -24,10 +24,11 @@ import cv2
 import numpy as np
 
 from hapticchat import clock
-from hapticchat.errors import CameraError
+from hapticchat.errors import CalibrationError, CameraError
 from hapticchat.settings import ScreenSettings
 from hapticchat.sources import CapturedFrame, FrameSource
-from hapticchat.ui.screens import ScreenPoint, Steadiness
+from hapticchat.touch.border import Border, detect_border
+from hapticchat.ui.screens import ScreenPoint, Steadiness, dot_screen, triangle_pattern
 from hapticchat.ui.server import ControlEvent, UIServer
 from hapticchat.ui.view import ViewFrame
 
@@ -148,6 +149,36 @@ class GuidedFlow:
         if ok:
             self.server.publish("preview", {"jpeg": base64.b64encode(jpeg.tobytes()).decode(),
                                             "caption": caption})
+
+    async def capture_border(self, hint: str) -> tuple[Border, np.ndarray, np.ndarray]:
+        """Show the triangle, find the bottom border, let the user confirm or retry.
+
+        Returns the border, the displayed pattern and the camera's capture of it.
+        """
+        while True:
+            self.border_v_px = None
+            self.step("triangle", "Capturing the screen's border", hint, panel=False)
+            pattern = triangle_pattern(self.screen)
+            await self.show(pattern)
+            capture = (await self.frame()).image
+            try:
+                border = detect_border(capture)
+            except CalibrationError as exc:
+                self.display.show(dot_screen(self.screen, None))
+                self.step("border", "The border was not found", str(exc), error=True,
+                          show_preview=True, buttons=[Button("retry", "Try again", primary=True)])
+                await self.button("retry")
+                continue
+            self.border_v_px = border.v_px
+            self.display.show(dot_screen(self.screen, None))
+            self.preview(await self.frame(), force=True)
+            self.step("border", "Is the yellow line on the screen's bottom edge?",
+                      f"The bottom border was found at camera row {border.v_px:.1f} (roll "
+                      f"{border.roll_deg:.1f}°). If the line is off, move the camera and retry.",
+                      show_preview=True, buttons=[Button("retry", "Retry"),
+                                                  Button("continue", "Continue", primary=True)])
+            if await self.button("retry", "continue") == "continue":
+                return border, pattern, capture
 
     async def rest_on_dot(self, observe: Observe, *, tolerance_px: float = 4.0,
                           space: str = "camera", timeout_s: float | None = None,

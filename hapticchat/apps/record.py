@@ -21,13 +21,12 @@ import numpy as np
 
 from hapticchat.apps.guided import Button, GuidedFlow
 from hapticchat.apps.tracking import tracker_settings
-from hapticchat.errors import CalibrationError, CameraError, TouchsetError
+from hapticchat.errors import CameraError, TouchsetError
 from hapticchat.settings import Config, ScreenSettings, TrackerSettings
 from hapticchat.sim.touchset import CameraSize, TouchPoint, TouchsetWriter
 from hapticchat.sources import CapturedFrame, FrameSource
-from hapticchat.touch.border import detect_border
 from hapticchat.touch.finger import find_finger
-from hapticchat.ui.screens import ScreenPoint, dot_screen, reference_points, triangle_pattern
+from hapticchat.ui.screens import ScreenPoint, dot_screen, reference_points
 from hapticchat.ui.server import UIServer
 
 __all__ = ["Background", "TouchsetRecording", "dot_grid", "load_backgrounds", "run_record"]
@@ -138,30 +137,9 @@ class TouchsetRecording(GuidedFlow):
         return observe
 
     async def _triangle(self, writer: TouchsetWriter) -> float:
-        while True:
-            self.border_v_px = None
-            self.step("triangle", "Capturing the screen's border", "", panel=False)
-            pattern = triangle_pattern(self.screen)
-            await self.show(pattern)
-            capture = (await self.frame()).image
-            try:
-                border = detect_border(capture)
-            except CalibrationError as exc:
-                self.display.show(dot_screen(self.screen, None))
-                self.step("border", "The border was not found", str(exc), error=True,
-                          show_preview=True, buttons=[Button("retry", "Try again", primary=True)])
-                await self.button("retry")
-                continue
-            self.border_v_px = border.v_px
-            self.display.show(dot_screen(self.screen, None))
-            self.preview(await self.frame(), force=True)
-            self.step("border", "Is the yellow line on the screen's bottom edge?",
-                      f"Bottom border at camera row {border.v_px:.1f}.", show_preview=True,
-                      buttons=[Button("retry", "Retry"),
-                               Button("continue", "Continue", primary=True)])
-            if await self.button("retry", "continue") == "continue":
-                writer.add_pattern("triangle", pattern, capture)
-                return border.v_px
+        border, pattern, capture = await self.capture_border("")
+        writer.add_pattern("triangle", pattern, capture)
+        return border.v_px
 
     async def _background(self, writer: TouchsetWriter, b: int, background: Background,
                           observe: Callable[[CapturedFrame], tuple[float, float] | None]) -> None:
