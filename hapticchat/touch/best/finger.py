@@ -40,6 +40,9 @@ class FingerParams:
     step_search_px: int = 120
     step_half_px: int = 4
     min_step: float = 12.0
+    weak_step: float = 5.0                 # a weaker step counts only near the predicted row
+    weak_window_px: float = 45.0
+    weak_red_ratio: float = 1.6
     follow_sigma_px: float = 60.0
     predict_sigma_px: float = 20.0
 
@@ -176,6 +179,16 @@ def _tip_by_step(region: np.ndarray, slope: float, inter: float, tip: int, span:
     for k in (1, 2, 3):
         local[k:] &= step[k:] >= step[:-k]
         local[:-k] &= step[:-k] >= step[k:]
+    if predicted is not None:
+        # A finger lit only by the screen darkens towards its tip, so its junction with the
+        # mirror can be a soft step; one that soft is trusted only near the width's row, when
+        # no clear step lies there, and when the rows just above it are skin (red well above
+        # blue; the grey mirror or room below a finger that already ended is not).
+        near = np.abs(c - predicted) <= params.weak_window_px
+        if not (peak & local & near).any():
+            above = cs[np.maximum(c - h, 0)] - cs[np.maximum(c - 3 * h, 0)]
+            skin = (c >= 3 * h) & (above[:, 2] >= params.weak_red_ratio * above[:, 0])
+            peak |= (step >= params.weak_step) & near & skin
     cand = np.flatnonzero(peak & local)
     if cand.size == 0:
         return None
