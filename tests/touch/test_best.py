@@ -160,3 +160,26 @@ def test_state_machine_latency_on_rendered_taps(straight: tuple[Renderer, BestTr
     assert [p[0] for p in downs] == [2] and [p[0] for p in ups] == [7]
     for _, _, x, y in downs + ups:
         assert abs(x - finger.x_mm) <= 1.5 and abs(y - finger.y_mm) <= 1.5
+
+
+def _column_region(colours: list[tuple[int, tuple[int, int, int]]], rows: int) -> np.ndarray:
+    """A 40-px-wide region whose rows from each start row on have one BGR colour."""
+    region = np.zeros((rows, 40, 3), np.float32)
+    for start, bgr in colours:
+        region[start:] = bgr
+    return region
+
+
+def test_a_soft_skin_to_mirror_step_near_the_predicted_row_is_the_tip() -> None:
+    from hapticchat.touch.best.finger import FingerParams, _tip_by_step
+
+    params = FingerParams()
+    # A red nail-coloured band (a strong step into skin at row 10, 48 rows above the row 58 the
+    # width predicts), then skin with a soft step (about 10) into the grey mirror at row 62.
+    skin = _column_region([(0, (34, 25, 138)), (10, (36, 44, 60)), (62, (44, 46, 54))], 160)
+    tip = _tip_by_step(skin, 0.0, 20.0, 8, 40, params, 58.0)
+    assert tip is not None and abs(tip - 62.0) <= 1.0
+    # The same soft step below grey (a finger that already ended) is not taken: the strong one is.
+    grey = _column_region([(0, (34, 25, 138)), (10, (42, 44, 48)), (62, (47, 49, 53))], 160)
+    tip = _tip_by_step(grey, 0.0, 20.0, 8, 40, params, 58.0)
+    assert tip is not None and abs(tip - 10.0) <= 1.0
