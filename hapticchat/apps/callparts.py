@@ -4,7 +4,8 @@ the screen-to-frame mapping, and the toucher's path from a touch on the screen t
 `RemoteRegions` runs `BodyRegions` on the peer's newest remote frame in one worker thread (off
 the event loop) at up to `rate_hz`, so the layout follows the person while the video plays at
 full rate. `screen_to_frame`/`frame_to_screen` convert between the toucher's screen (millimetres,
-the remote video shown full-screen, letterboxed) and normalised frame coordinates. `Toucher`
+the remote video shown full-screen, letterboxed by the UI's `letterbox.fit`, so the page and the
+toucher agree) and normalised frame coordinates. `Toucher`
 takes touch samples in screen millimetres, hit-tests them on the current layout and sends them
 over the call; a stroke that leaves every box sends `box: null`, which releases the jacket.
 """
@@ -22,6 +23,7 @@ from hapticchat.call.media import LocalVideo
 from hapticchat.call.peer import CallPeer
 from hapticchat.call.schema import LayoutBox, Phase
 from hapticchat.settings import BodySettings, ScreenSettings
+from hapticchat.ui.letterbox import fit
 
 __all__ = [
     "LayoutSharer",
@@ -33,28 +35,19 @@ __all__ = [
 ]
 
 
-def _viewport(screen: ScreenSettings, frame_w_px: int, frame_h_px: int
-              ) -> tuple[float, float, float, float]:
-    """The letterboxed video on the screen: left, top, width, height in millimetres."""
-    scale = min(screen.width_px / frame_w_px, screen.height_px / frame_h_px)
-    w_px, h_px = frame_w_px * scale, frame_h_px * scale
-    left_px, top_px = (screen.width_px - w_px) / 2, (screen.height_px - h_px) / 2
-    return (left_px * screen.mm_per_px_x, top_px * screen.mm_per_px_y,
-            w_px * screen.mm_per_px_x, h_px * screen.mm_per_px_y)
-
-
 def screen_to_frame(x_mm: float, y_mm: float, screen: ScreenSettings, frame_w_px: int,
                     frame_h_px: int) -> tuple[float, float] | None:
     """Frame coordinates under a screen point, or None in the letterbox bars."""
-    left, top, width, height = _viewport(screen, frame_w_px, frame_h_px)
-    fx, fy = (x_mm - left) / width, (y_mm - top) / height
+    box = fit(screen.width_px, screen.height_px, frame_w_px, frame_h_px)
+    point = box.to_frame(x_mm / screen.mm_per_px_x, y_mm / screen.mm_per_px_y)
+    fx, fy = point.fx, point.fy
     return (fx, fy) if 0.0 <= fx < 1.0 and 0.0 <= fy < 1.0 else None
 
 
 def frame_to_screen(fx: float, fy: float, screen: ScreenSettings, frame_w_px: int,
                     frame_h_px: int) -> tuple[float, float]:
-    left, top, width, height = _viewport(screen, frame_w_px, frame_h_px)
-    return left + fx * width, top + fy * height
+    x_px, y_px = fit(screen.width_px, screen.height_px, frame_w_px, frame_h_px).to_view(fx, fy)
+    return x_px * screen.mm_per_px_x, y_px * screen.mm_per_px_y
 
 
 class RemoteRegions:
