@@ -123,9 +123,12 @@ class TrackedSensor:
                                          y_mm / screen.mm_per_px_y))
         self.tracker: AnyTracker
         if config.tracker.method == "best":
-            white = self.renderer.render(load_background("white", screen), None, self.rng).image
-            empty = self.renderer.render(black, None, self.rng).image
-            self.tracker = BestTracker(calibrate_best(triangle, white, empty, refs, screen))
+            white, empty, red, green, blue = (
+                self.renderer.render(load_background(name, screen), None, self.rng).image
+                for name in ("white", "black", "red", "green", "blue"))
+            self.tracker = BestTracker(calibrate_best(
+                triangle, white, empty, refs, screen, colours=(red, green, blue),
+                reference_displayed=[grey] * len(refs)))
         else:
             self.tracker = make_tracker(calibrate(triangle, refs, screen, config.tracker),
                                         config.tracker)
@@ -141,7 +144,8 @@ class TrackedSensor:
             return Sensed("up", x_mm, y_mm)  # the finger leaves: the tracker sees nothing
         shown = self._black if displayed is None else letterboxed(displayed, self.screen)
         image = self.renderer.render(shown, _finger(x_mm, y_mm), self.rng).image
-        touch = self.tracker.process(image, t_ms)
+        # The toucher's app knows what its screen shows: the best tracker uses it.
+        touch = self.tracker.process(image, t_ms, shown)
         self.samples += 1
         if touch is None:
             self.unseen += 1

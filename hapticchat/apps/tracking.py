@@ -22,6 +22,7 @@ import numpy as np
 import yaml
 
 from hapticchat.bench.accuracy import (
+    DisplayedImages,
     calibrate_from_touchset,
     evaluate,
     format_table,
@@ -172,15 +173,16 @@ def bench_speed(config: Config, directory: Path, *, method: str | None, repeat: 
     from hapticchat.touch.best.setup import tracker_from_touchset
 
     tracker, _ = tracker_from_touchset(touchset, settings)
+    shown = DisplayedImages(touchset)
     kinds = [("touch" if e.touch is not None else "hover" if e.hover_mm is not None else "empty",
-              touchset.load_image(e.image)) for e in touchset.frames]
+              touchset.load_image(e.image), shown.get(e)) for e in touchset.frames]
     if not kinds:
         raise HapticChatError(f"{directory}: the touchset has no frames to time")
     times: dict[str, list[float]] = {"touch": [], "hover": [], "empty": []}
     for _ in range(repeat):
-        for kind, image in kinds:
+        for kind, image, displayed in kinds:
             start = time.perf_counter()
-            tracker.process(image, 0.0)
+            tracker.process(image, 0.0, displayed)
             times[kind].append((time.perf_counter() - start) * 1000.0)
     size = f"{kinds[0][1].shape[1]}×{kinds[0][1].shape[0]}"
     print(f"locate step, {size}, one core, {repeat}× {len(kinds)} frames:")

@@ -28,12 +28,13 @@ from hapticchat.bench.scoring import (
 )
 from hapticchat.errors import ConfigError
 from hapticchat.settings import TrackerSettings
-from hapticchat.sim.touchset import Touchset, read_touchset
+from hapticchat.sim.touchset import FrameEntry, Touchset, read_touchset
 from hapticchat.touch.calibration import Calibration, ReferenceCapture, calibrate
 from hapticchat.touch.tracker import TouchTracker
 
 __all__ = [
     "AccuracyReport",
+    "DisplayedImages",
     "calibrate_from_touchset",
     "evaluate",
     "format_table",
@@ -77,6 +78,24 @@ def make_tracker(calibration: Calibration, settings: TrackerSettings) -> TouchTr
     return TouchTracker(calibration, settings)
 
 
+class DisplayedImages:
+    """What the screen showed for each frame of a touchset (`Touchset.displayed_name`), each
+    image read once and handed out as the same array (trackers prepare it once)."""
+
+    def __init__(self, touchset: Touchset) -> None:
+        self._touchset = touchset
+        self._images: dict[str, np.ndarray] = {}
+
+    def get(self, entry: FrameEntry) -> np.ndarray | None:
+        name = self._touchset.displayed_name(entry)
+        if name is None:
+            return None
+        if name not in self._images:
+            self._images[name] = self._touchset.load_image(
+                self._touchset.pattern(name).displayed)
+        return self._images[name]
+
+
 def _progress_line(done: int, total: int) -> None:
     if done == total or done % 25 == 0:
         sys.stderr.write(f"\rlocating {done}/{total} frames")
@@ -95,10 +114,12 @@ def evaluate(directory: str | Path, settings: TrackerSettings, *,
     tracker, references_used = tracker_from_touchset(touchset, settings)
     screen = touchset.screen
     results = []
+    shown = DisplayedImages(touchset)
     for i, entry in enumerate(touchset.frames):
         image = touchset.load_image(entry.image)
+        displayed = shown.get(entry)
         start = time.perf_counter()
-        touch = tracker.process(image, float(i))
+        touch = tracker.process(image, float(i), displayed)
         ms = (time.perf_counter() - start) * 1000.0
         truth = None if entry.touch is None else (entry.touch.x_px * screen.mm_per_px_x,
                                                   entry.touch.y_px * screen.mm_per_px_y)

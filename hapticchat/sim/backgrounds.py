@@ -18,7 +18,9 @@ from hapticchat.settings import ScreenSettings
 
 __all__ = ["PLAIN", "background_names", "load_background", "triangle_pattern"]
 
-PLAIN = {"black": 0, "grey": 128, "white": 255}
+# Plain screens (BGR): the calibration patterns besides the triangle.
+PLAIN = {"black": (0, 0, 0), "grey": (128, 128, 128), "white": (255, 255, 255),
+         "red": (0, 0, 255), "green": (0, 255, 0), "blue": (255, 0, 0)}
 
 
 def background_names() -> list[str]:
@@ -30,7 +32,10 @@ def background_names() -> list[str]:
 @lru_cache(maxsize=16)
 def _load(name: str, width_px: int, height_px: int) -> np.ndarray:
     if name in PLAIN:
-        return np.full((height_px, width_px, 3), PLAIN[name], np.uint8)
+        plain = np.empty((height_px, width_px, 3), np.uint8)
+        plain[:] = PLAIN[name]
+        plain.setflags(write=False)
+        return plain
     folder = asset_path("backgrounds")
     exact = folder / f"{name}-{width_px}x{height_px}.jpg"
     candidates = [exact] if exact.is_file() else sorted(folder.glob(f"{name}-*x*.jpg"))

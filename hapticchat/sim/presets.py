@@ -25,8 +25,11 @@ from hapticchat.settings import ScreenSettings
 from hapticchat.sim.camera import CameraModel
 from hapticchat.sim.scene import SKIN_PALETTE, Finger, SceneSpec, SensorSpec
 
-__all__ = ["FramePlan", "Preset", "ReferencePlan", "TouchsetPlan", "User", "load_preset",
-           "plan_touchset", "preset_path", "reference_points_mm", "visible"]
+__all__ = ["CALIBRATION_SCREENS", "FramePlan", "Preset", "ReferencePlan", "TouchsetPlan", "User",
+           "load_preset", "plan_touchset", "preset_path", "reference_points_mm", "visible"]
+
+# Plain screens captured without a finger for calibration (besides the triangle).
+CALIBRATION_SCREENS = ("white", "black", "red", "green", "blue")
 
 
 @dataclass(frozen=True)
@@ -261,4 +264,8 @@ def plan_touchset(preset: Preset, seed: int) -> TouchsetPlan:
                 frames.append(FramePlan(bg, _user_finger(u, x, y, rng, preset, hover), group))
             for _ in range(preset.empties_per_group):
                 frames.append(FramePlan(bg, None, group))
-    return TouchsetPlan(preset, ("triangle", "white", "black"), refs, tuple(frames))
+    # The red, green and blue screens calibrate the best tracker's screen model; every
+    # background is also a pattern, so a reader knows what the screen showed for a frame.
+    patterns: tuple[str, ...] = ("triangle", *CALIBRATION_SCREENS)
+    patterns += tuple(bg for bg in preset.backgrounds if bg not in patterns)
+    return TouchsetPlan(preset, patterns, refs, tuple(frames))

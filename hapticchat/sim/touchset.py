@@ -102,6 +102,12 @@ class Touchset:
                 return pattern
         raise TouchsetError(f"{self.root / 'touchset.json'}: patterns: no pattern named {name!r}")
 
+    def displayed_name(self, entry: FrameEntry) -> str | None:
+        """The pattern showing what the screen displayed during `entry`: the one named like
+        the frame's background group, if the touchset has it (our convention for touchset/1)."""
+        name = entry.group.get("background")
+        return name if name is not None and any(p.name == name for p in self.patterns) else None
+
     def load_image(self, relative: str) -> np.ndarray:
         """The BGR image at `relative` inside the touchset."""
         path = self.root / relative

@@ -41,8 +41,12 @@ class TouchTracker:
         self.calibration = calibration
         self.settings = settings
 
-    def process(self, image: np.ndarray, t_ms: float) -> Touch | None:
-        """The touch in one BGR camera image taken at `t_ms`, or None when no finger touches."""
+    def process(self, image: np.ndarray, t_ms: float,
+                displayed: np.ndarray | None = None) -> Touch | None:
+        """The touch in one BGR camera image taken at `t_ms`, or None when no finger touches.
+
+        `displayed` (what the screen showed) is accepted for the trackers' common interface;
+        the paper's method does not use it."""
         cal = self.calibration
         if image.shape[0] != cal.camera_height_px or image.shape[1] != cal.camera_width_px:
             raise CalibrationError(

@@ -98,7 +98,12 @@ def test_render_check_sheet_round_trip(tmp_path: Path) -> None:
     assert "render paper-laptop" in result.stderr  # progress
     ts = read_touchset(out)
     assert len(ts.frames) == 3 and len(ts.references) == 9
-    assert [p.name for p in ts.patterns] == ["triangle", "white", "black"]
+    # The calibration screens, then every background (what the screen showed for a frame).
+    assert [p.name for p in ts.patterns] == ["triangle", "white", "black", "red", "green",
+                                             "blue", "chat-1"]
+    assert ts.displayed_name(ts.frames[0]) == "black"
+    red = cv2.imread(str(out / ts.pattern("red").displayed))
+    assert red is not None and tuple(red[0, 0]) == (0, 0, 255)
     assert ts.source["seed"] == 5 and ts.source["preset"] == "paper-laptop"
     first = ts.frames[0]
     assert first.touch is not None and first.group == {"background": "black", "user": "1"}

@@ -41,9 +41,12 @@ def build(camera: CameraModel) -> tuple[Renderer, BestTracker]:
     black = flat((0, 0, 0))
     refs = [ReferenceCapture(renderer.render(black, Finger(x, y), rng).image,
                              x / MM_X, y / MM_Y) for x, y in REFS_MM]
+    red, green, blue = (renderer.render(flat(c), None, rng).image
+                        for c in ((0, 0, 255), (0, 255, 0), (255, 0, 0)))
     calibration = calibrate_best(renderer.render(triangle_pattern(SCREEN), None, rng).image,
                                  renderer.render(flat((255, 255, 255)), None, rng).image,
-                                 renderer.render(black, None, rng).image, refs, SCREEN)
+                                 renderer.render(black, None, rng).image, refs, SCREEN,
+                                 colours=(red, green, blue))
     return renderer, BestTracker(calibration)
 
 
@@ -57,9 +60,10 @@ def straight() -> tuple[Renderer, BestTracker]:
 
 
 def errors_mm(renderer: Renderer, tracker: BestTracker, displayed: np.ndarray,
-              finger: Finger, seed: int) -> tuple[float, float]:
+              finger: Finger, seed: int, *, known: bool = False) -> tuple[float, float]:
+    """|error| across and down (mm); `known`: the tracker is told what the screen shows."""
     render = renderer.render(displayed, finger, np.random.default_rng(seed))
-    touch = tracker.process(render.image, 0.0)
+    touch = tracker.process(render.image, 0.0, displayed if known else None)
     assert touch is not None, f"no touch at {finger.x_mm, finger.y_mm}"
     return abs(touch.x_mm - finger.x_mm), abs(touch.y_mm - finger.y_mm)
 
@@ -77,6 +81,51 @@ def test_the_calibration_fits_all_nine_references(straight: tuple[Renderer, Best
     assert calibration.references_used == 9
     assert calibration.residual_mm <= 1.0
     assert abs(calibration.border_b) <= 0.005          # no roll: a horizontal border line
+    silhouette = calibration.silhouette
+    assert silhouette is not None                       # red, green and blue were captured
+    assert silhouette.references_used == 9 and silhouette.residual_mm <= 1.0
+
+
+def test_the_screen_model_predicts_the_empty_screen_of_a_photo(
+        straight: tuple[Renderer, BestTracker]) -> None:
+    renderer, tracker = straight
+    model = tracker.calibration.silhouette.model  # type: ignore[union-attr]
+    black = renderer.render(flat((0, 0, 0)), None, np.random.default_rng(69)).image
+    for i, name in enumerate(("chat-1", "chat-3", "chat-4")):
+        shown = load_background(name, SCREEN)
+        image = renderer.render(shown, None, np.random.default_rng(70 + i)).image
+        v0 = model.row0 + 4
+        seen = image[v0:].astype(np.float32)
+        error = np.abs(seen - model.expect(shown)(v0, image.shape[0], 0, image.shape[1]))
+        unmodelled = np.abs(seen - black[v0:])      # what the black capture alone would miss
+        assert float(np.median(error.mean(axis=2))) <= 4.0, name
+        assert float(error.mean()) <= 0.2 * float(unmodelled.mean()), name
+
+
+@pytest.mark.parametrize("name", ["chat-1", "chat-3", "chat-4"])
+def test_touches_on_photos_within_3mm_when_the_screen_is_known(
+        straight: tuple[Renderer, BestTracker], name: str) -> None:
+    """The silhouette against the predicted empty screen: skin-coloured content (chat-3's
+    cup, chat-4's fur) no longer continues the finger."""
+    renderer, tracker = straight
+    shown = load_background(name, SCREEN)
+    for i, (x, y) in enumerate(POINTS_MM):
+        ex, ey = errors_mm(renderer, tracker, shown, Finger(x, y, tilt_deg=-10 + 7 * i),
+                           80 + i, known=True)
+        assert ex <= 3.0 and ey <= 3.0, (name, x, y, ex, ey)
+
+
+@pytest.mark.parametrize(("name", "hover_mm"), [("black", 10.0), ("black", 15.0),
+                                                ("chat-2", 10.0), ("chat-5", 15.0)])
+def test_a_hovering_finger_is_no_touch_when_the_screen_is_known(
+        straight: tuple[Renderer, BestTracker], name: str, hover_mm: float) -> None:
+    """No mirror image right under the tip: the unchanged screen shows through the gap."""
+    renderer, tracker = straight
+    shown = load_background(name, SCREEN)
+    for i, (x, y) in enumerate(POINTS_MM[:3]):
+        render = renderer.render(shown, Finger(x, y, hover_mm=hover_mm),
+                                 np.random.default_rng(90 + i))
+        assert tracker.process(render.image, 0.0, shown) is None, (name, hover_mm, x, y)
 
 
 @pytest.mark.slow
@@ -89,11 +138,15 @@ def test_a_rolled_or_pitched_camera_still_within_2mm(roll_deg: float, pitch_deg:
     for i, (x, y) in enumerate(POINTS_MM[:3]):
         ex, ey = errors_mm(renderer, tracker, flat((0, 0, 0)), Finger(x, y), 20 + i)
         assert ex <= 2.0 and ey <= 2.0, (roll_deg, pitch_deg, x, y, ex, ey)
+        # The silhouette path: the screen model maps through the tilted camera's homography.
+        ex, ey = errors_mm(renderer, tracker, flat((0, 0, 0)), Finger(x, y), 25 + i,
+                           known=True)
+        assert ex <= 2.0 and ey <= 2.0, ("silhouette", roll_deg, pitch_deg, x, y, ex, ey)
 
 
-@pytest.mark.xfail(strict=True, reason="known weakness: a finger hovering 15 mm near the middle "
-                   "looks like a touch farther down (tip row and width agree); see evaluation.md")
-def test_a_finger_hovering_15mm_over_black_is_not_a_touch(
+@pytest.mark.xfail(strict=True, reason="known weakness of the colour path (screen unknown): a "
+                   "finger hovering 15 mm looks like a touch farther down; see evaluation.md")
+def test_a_finger_hovering_15mm_over_black_is_not_a_touch_by_colour_alone(
         straight: tuple[Renderer, BestTracker]) -> None:
     renderer, tracker = straight
     for i, (x, y) in enumerate(POINTS_MM[:3]):
@@ -131,7 +184,10 @@ def test_two_fingers_are_two_touches_with_stable_ids(
     machine = TouchStateMachine(down_frames=2, up_frames=3)
     ids: list[set[int]] = []
     for frame in range(3):
-        touches = tracker.process_all(two_finger_image(renderer, a, b, 40 + 3 * frame), 0.0)
+        image = two_finger_image(renderer, a, b, 40 + 3 * frame)
+        # Both paths: by colour, and by silhouette with the (black) screen known.
+        assert len(tracker.process_all(image, 0.0, flat((0, 0, 0)))) == 2
+        touches = tracker.process_all(image, 0.0)
         assert len(touches) == 2
         found = sorted((t.x_mm, t.y_mm) for t in touches)
         for (x, y), finger in zip(found, (a, b), strict=True):

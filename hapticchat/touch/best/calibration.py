@@ -23,11 +23,13 @@ import numpy as np
 from hapticchat.errors import CalibrationError
 from hapticchat.settings import ScreenSettings
 from hapticchat.touch.best.finger import BestFinger, FingerParams, border_segments, follow_finger
+from hapticchat.touch.best.screen_model import ExpectFn, ScreenModel, fit_screen_model
+from hapticchat.touch.best.silhouette import SilhouetteParams, silhouette_tip
 from hapticchat.touch.border import detect_border
 from hapticchat.touch.calibration import ReferenceCapture
 
-__all__ = ["BestCalibration", "calibrate_best", "finger_width_mm", "fit_border_line",
-           "locate_fingers", "tip_predictor", "to_screen_mm"]
+__all__ = ["BestCalibration", "SilhouetteCalibration", "calibrate_best", "finger_width_mm",
+           "fit_border_line", "locate_fingers", "tip_predictor", "to_screen_mm"]
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,18 @@ class BestCalibration:
     band_rows: np.ndarray       # (rows, width) int row indices of the band, per column
     empty_band: np.ndarray      # (rows, width, 3) the black capture's band
     homography: np.ndarray      # 3×3, image (u, v, 1) → screen (x_mm, y_mm, 1)
+    touch_width_mm: float
+    references_used: int
+    residual_mm: float
+    silhouette: SilhouetteCalibration | None = None   # with red/green/blue captures
+
+
+@dataclass(frozen=True, eq=False)
+class SilhouetteCalibration:
+    """The screen model and the map of tips found by their silhouette (displayed image known)."""
+
+    model: ScreenModel
+    homography: np.ndarray
     touch_width_mm: float
     references_used: int
     residual_mm: float
@@ -83,8 +97,12 @@ def _band(a: float, b: float, width: int, params: FingerParams) -> np.ndarray:
 
 def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndarray,
                    border_a: float, border_b: float, params: FingerParams,
-                   predict_v: Callable[[float, float], float] | None = None) -> list[BestFinger]:
-    """Up to two fingers crossing the border of `image` (BGR)."""
+                   predict_v: Callable[[float, float], float] | None = None,
+                   expect: ExpectFn | None = None,
+                   silhouette: SilhouetteParams | None = None) -> list[BestFinger]:
+    """Up to two fingers crossing the border of `image` (BGR): by colour, or by silhouette
+    when `expect` (the screen model's view of the empty screen) is given."""
+    silhouette = silhouette or SilhouetteParams()
     cols = np.arange(image.shape[1])
     band = image[band_rows, cols[None, :]]
     change = np.abs(band.astype(np.int16) - empty_band).mean(axis=(0, 2))
@@ -92,8 +110,14 @@ def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndar
     for left, right in border_segments(change, params):
         start = int(np.ceil(border_a + border_b * max(left, right) if border_b > 0
                             else border_a + border_b * min(left, right))) + 2
-        finger = follow_finger(image, band[:, left: right + 1], (left, right), start, params,
-                               predict_v)
+        if expect is not None:
+            tip = silhouette_tip(image, expect, left, right, start, silhouette)
+            finger = None if tip is None else BestFinger(
+                float(left), float(right), tip.tip_u_px, tip.tip_v_px, tip.width_px, tip.rows,
+                tip.tip_v_px, width_px=tip.width_px, mirror_contrast=tip.mirror_contrast)
+        else:
+            finger = follow_finger(image, band[:, left: right + 1], (left, right), start,
+                                   params, predict_v)
         if finger is not None:
             fingers.append(finger)
     return fingers
@@ -106,7 +130,9 @@ def to_screen_mm(homography: np.ndarray, u: float, v: float) -> tuple[float, flo
 
 def finger_width_mm(homography: np.ndarray, finger: BestFinger) -> float:
     """The finger's width near the tip, in mm on the screen plane at the tip's depth."""
-    half = (finger.right_u_px - finger.left_u_px + 1.0) / 2.0
+    across = finger.width_px if finger.width_px is not None else (
+        finger.right_u_px - finger.left_u_px + 1.0)
+    half = across / 2.0
     x1, _ = to_screen_mm(homography, finger.tip_u_px - half, finger.tip_v_px)
     x2, _ = to_screen_mm(homography, finger.tip_u_px + half, finger.tip_v_px)
     return abs(x2 - x1)
@@ -130,8 +156,17 @@ def tip_predictor(homography: np.ndarray, touch_width_mm: float, border_v_px: fl
 
 def calibrate_best(triangle: np.ndarray, white: np.ndarray, black: np.ndarray,
                    references: Sequence[ReferenceCapture], screen: ScreenSettings,
-                   params: FingerParams | None = None) -> BestCalibration:
-    """Calibrate from the triangle, white and black captures and every reference (≥ 4)."""
+                   params: FingerParams | None = None,
+                   colours: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+                   reference_displayed: Sequence[np.ndarray | None] | None = None,
+                   silhouette_params: SilhouetteParams | None = None,
+                   ) -> BestCalibration:
+    """Calibrate from the triangle, white and black captures and every reference (≥ 4).
+
+    `colours`, the captures of the red, green and blue screens, add the screen model and the
+    silhouette method's own map (its tips are found differently, so the references are
+    located again with it); `reference_displayed` is what the screen showed for each
+    reference (None: black, the touchset's default)."""
     params = params or FingerParams()
     guess = detect_border(triangle).v_px
     a, b = fit_border_line(white, black, guess)
@@ -141,15 +176,56 @@ def calibrate_best(triangle: np.ndarray, white: np.ndarray, black: np.ndarray,
         raise CalibrationError("the screen's bottom border is too close to the image top; "
                                "tilt the camera down a little and calibrate again")
     empty = black[rows, np.arange(width)[None, :]].astype(np.int16)
-    image_pts, screen_pts, fingers = [], [], []
     height = int(black.shape[0])
-    for ref in references:
+
+    def by_colour(ref: ReferenceCapture, _: int) -> BestFinger | None:
         found = locate_fingers(ref.image, rows, empty, a, b, params)
         # A finger that runs off the image bottom has no visible tip: not a reference.
         found = [f for f in found if f.follow_v_px < height - 3]
-        if not found:
+        return found[0] if found else None
+
+    homography, widths, used, residual = _fit_references(references, screen, by_colour)
+    silhouette = None
+    if colours is not None:
+        shown = list(reference_displayed) if reference_displayed is not None else [None] * len(
+            references)
+        if len(shown) != len(references):
+            raise ValueError("reference_displayed needs one entry per reference")
+        black_screen = np.zeros((screen.height_px, screen.width_px, 3), np.uint8)
+        model = fit_screen_model(black, *colours, homography, screen, a + min(0.0, b * (width - 1)))
+
+        def by_silhouette(ref: ReferenceCapture, k: int) -> BestFinger | None:
+            displayed = shown[k]
+            if displayed is None:
+                displayed = black_screen
+            found = locate_fingers(ref.image, rows, empty, a, b, params,
+                                   expect=model.expect(displayed),
+                                   silhouette=silhouette_params)
+            return found[0] if found else None
+
+        s_h, s_widths, s_used, s_residual = _fit_references(references, screen, by_silhouette)
+        # The model's screen points come from the map: refit it on the refined one.
+        model = fit_screen_model(black, *colours, s_h, screen, a + min(0.0, b * (width - 1)))
+        silhouette = SilhouetteCalibration(model, s_h, float(np.median(s_widths)), s_used,
+                                           s_residual)
+    return BestCalibration(
+        screen=screen, camera_width_px=width, camera_height_px=height,
+        border_a_px=a, border_b=b, band_rows=rows, empty_band=empty, homography=homography,
+        touch_width_mm=float(np.median(widths)), references_used=used,
+        residual_mm=residual, silhouette=silhouette,
+    )
+
+
+def _fit_references(references: Sequence[ReferenceCapture], screen: ScreenSettings,
+                    locate: Callable[[ReferenceCapture, int], BestFinger | None],
+                    ) -> tuple[np.ndarray, list[float], int, float]:
+    """(homography, finger widths in mm, references used, median residual mm) of the
+    references' tips as `locate` finds them."""
+    image_pts, screen_pts, fingers = [], [], []
+    for k, ref in enumerate(references):
+        finger = locate(ref, k)
+        if finger is None:
             continue            # outside the camera's view: the others still fit the map
-        finger = found[0]
         fingers.append(finger)
         image_pts.append((finger.tip_u_px, finger.tip_v_px))
         screen_pts.append((ref.x_px * screen.mm_per_px_x, ref.y_px * screen.mm_per_px_y))
@@ -178,11 +254,6 @@ def calibrate_best(triangle: np.ndarray, white: np.ndarray, black: np.ndarray,
             homography = refit
             mapped = cv2.perspectiveTransform(src[None], homography)[0]
             residual = np.hypot(*(mapped - dst).T)
-    fingers = [f for f, k in zip(fingers, keep, strict=True) if k] or fingers
-    widths = [finger_width_mm(homography, f) for f in fingers]
-    return BestCalibration(
-        screen=screen, camera_width_px=width, camera_height_px=int(black.shape[0]),
-        border_a_px=a, border_b=b, band_rows=rows, empty_band=empty, homography=homography,
-        touch_width_mm=float(np.median(widths)), references_used=int(keep.sum()),
-        residual_mm=float(np.median(residual)),
-    )
+    kept = [f for f, k in zip(fingers, keep, strict=True) if k] or fingers
+    widths = [finger_width_mm(homography, f) for f in kept]
+    return homography, widths, int(keep.sum()), float(np.median(residual))

@@ -59,6 +59,8 @@ class BestFinger:
     rows: int
     follow_v_px: float = 0.0
     predicted_v_px: float | None = None
+    width_px: float | None = None          # silhouette: the finger's width above its cap
+    mirror_contrast: float | None = None   # silhouette: change under the tip ÷ beside it
 
 
 def border_segments(change: np.ndarray, params: FingerParams) -> list[tuple[int, int]]:

@@ -24,7 +24,8 @@ __all__ = ["AnyTracker", "best_calibration_from_touchset", "tracker_from_touchse
 
 
 class AnyTracker(Protocol):
-    def process(self, image: np.ndarray, t_ms: float) -> Touch | None: ...
+    def process(self, image: np.ndarray, t_ms: float,
+                displayed: np.ndarray | None = None) -> Touch | None: ...
 
 
 def best_calibration_from_touchset(touchset: Touchset,
@@ -39,10 +40,19 @@ def best_calibration_from_touchset(touchset: Touchset,
                 "--method paper")
     load = touchset.load_image
     refs = [ReferenceCapture(load(r.image), r.x_px, r.y_px) for r in touchset.references]
+    colours = None
+    shown: list[np.ndarray | None] = []
+    if {"red", "green", "blue"} <= names:
+        red, green, blue = (load(touchset.pattern(c).captured) for c in ("red", "green", "blue"))
+        colours = (red, green, blue)
+        # What the screen showed for each reference (black unless the touchset names another).
+        shown = [load(touchset.pattern(r.displayed).displayed) if r.displayed in names else None
+                 for r in touchset.references]
     return calibrate_best(load(touchset.pattern("triangle").captured),
                           load(touchset.pattern("white").captured),
                           load(touchset.pattern("black").captured),
-                          refs, touchset.screen, params or FingerParams())
+                          refs, touchset.screen, params or FingerParams(), colours,
+                          shown or None)
 
 
 def tracker_from_touchset(touchset: Touchset,

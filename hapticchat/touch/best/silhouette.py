@@ -1,0 +1,242 @@
+"""The fingertip from the finger's silhouette against the predicted empty screen.
+
+When the displayed image is known, the screen model predicts what the camera would see without a
+finger, so every pixel the finger (or its mirror image in the glass) covers is a change from that
+prediction, whatever the finger's shade or nail colour and whether the content has the finger's
+colour or not. Row by row inside the finger's border crossing, the changed pixels form the
+finger's silhouette: constant width, then the rounded cap narrowing to the contact point, then
+(for a touch) the mirror's cap widening again right under it. The tip is that waist: the first
+row where the width falls below `waist_ratio` of the finger's width and reaches its minimum
+before it widens again. Near a round cap the chord width w obeys w² ∝ (v_tip − v), so the tip
+row is refined to a fraction of a pixel by a line fitted to w² over the cap's lower rows. Under
+a hovering finger the unchanged screen shows through a gap before the mirror begins; the number
+of such rows, with the finger's width near the tip (a hovering finger is closer to the camera
+than a touching one seen at the same row, hence wider), tells touch from hover.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from hapticchat.touch.best.screen_model import ExpectFn
+
+__all__ = ["SilhouetteParams", "SilhouetteTip", "change_map", "silhouette_tip"]
+
+
+@dataclass(frozen=True)
+class SilhouetteParams:
+    """Thresholds of the silhouette tip."""
+
+    change_level: float = 12.0      # mean |frame − predicted empty| (0–255) of a finger pixel
+    top_rows: int = 8               # rows under the border giving the finger's full width
+    min_rows: int = 3               # a finger on the screen is this many rows tall under it
+    cross_ratio: float = 0.6        # or this wide a share of its border crossing
+    waist_ratio: float = 0.45       # the cap has begun where the width is below this share
+    rise_ratio: float = 0.15        # the mirror has begun where the width rises by this share
+    fit_lo: float = 0.15            # w² is fitted where w/width lies within [fit_lo, fit_hi]
+    fit_hi: float = 0.75
+    refine_up_px: float = 12.0      # the fitted cap end may lie this far above the waist
+    mirror_skip_px: int = 2         # rows under the tip skipped (the tip's own edge)
+    mirror_rows_per_width: float = 0.25
+    mirror_min_rows: int = 4
+    side_near: float = 0.8          # the sides: from this many widths beside the tip ...
+    side_far: float = 1.3           # ... to this many
+    noise_floor: float = 1.0        # the smallest change beside the finger taken as noise
+    shift_px: int = 2               # vertical tolerance of the prediction
+    chunk_rows: int = 96            # rows under the border examined first
+    chunk_margin: int = 24          # rows the waist must leave below it in a chunk
+    cap_rows: int = 8               # over this many rows above its end a cap is ...
+    cap_ratio: float = 0.6          # ... on average narrower than this share of the width
+
+
+@dataclass(frozen=True)
+class SilhouetteTip:
+    """Tip (u, v) in image px (sub-pixel), the finger's width above the cap and the mirror gap."""
+
+    tip_u_px: float
+    tip_v_px: float
+    width_px: float
+    mirror_contrast: float | None   # change under the tip ÷ beside it (None: not measurable)
+    rows: int
+
+
+def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
+                   start_row: int, params: SilhouetteParams) -> SilhouetteTip | None:
+    """The tip of the finger crossing the border at columns left..right, from `start_row` down."""
+    height, width = image.shape[:2]
+    lo, hi = max(left, 0), min(right + 1, width)
+    if start_row >= height - 4 or hi - lo < 5:
+        return None
+    # Most tips lie within the first rows under the border: the rows are taken in growing
+    # chunks until the waist is found with rows to spare below it.
+    rows = min(params.chunk_rows, height - start_row)
+    while True:
+        change = change_map(image, expect, start_row, start_row + rows, lo, hi,
+                            params.shift_px)
+        on = change >= params.change_level
+        counts = on.sum(axis=1).astype(np.float64)
+        full = float(counts[: params.top_rows].max())
+        # A silhouette a few rows tall and narrower than the border crossing is the blurred
+        # lower edge of a hovering finger seen above the screen's edge, not a finger on the
+        # screen (a tip touching just under the border has the finger's full width there).
+        tall = int(np.argmax(counts < params.waist_ratio * full))
+        if full < 4 or (tall < params.min_rows and full < params.cross_ratio * (hi - lo)):
+            return None
+        waist = _waist(np.convolve(counts, np.ones(3) / 3.0, mode="same"), full, params)
+        complete = start_row + rows >= height
+        if complete or (waist is not None and waist + params.chunk_margin < rows):
+            break
+        rows = min(2 * rows, height - start_row)
+    if waist is None:
+        return None             # the finger runs off the image bottom: no visible tip
+    tip_v = _refine(counts, waist, full, params)
+    # The tip column: the centre of the cap's lowest rows.
+    weights = on[max(waist - 6, 0): waist + 1].sum(axis=0).astype(np.float64)
+    if weights.sum() <= 0:
+        return None
+    tip_u = lo + float((weights * np.arange(weights.size)).sum() / weights.sum())
+    finger_width = _width_above(on[max(waist - 40, 0): max(waist - 8, 1)], tip_u - lo, full)
+    contrast = _mirror_contrast(image, expect, tip_u, start_row + tip_v, finger_width, params)
+    return SilhouetteTip(tip_u, start_row + tip_v, finger_width, contrast, waist)
+
+
+_MEAN3 = np.full((1, 3), 1.0 / 3.0, np.float32)
+
+
+def change_map(image: np.ndarray, expect: ExpectFn, v0: int, v1: int, u0: int, u1: int,
+               shift_px: int) -> np.ndarray:
+    """|frame − predicted empty| (mean over channels, blurred) in rows v0:v1, columns u0:u1.
+
+    The prediction is placed to within a pixel or two: a pixel is changed only when it differs
+    from the prediction at every vertical shift up to `shift_px` (content edges seen at grazing
+    angles are then not changes; the finger, which hides the content, is)."""
+    height = image.shape[0]
+    region = image[v0:v1, u0:u1].astype(np.float32)
+    top, bottom = max(v0 - shift_px, 0), min(v1 + shift_px, height)
+    empty = expect(top, bottom, u0, u1)
+    # Rows of the prediction beyond the image repeat its edge rows.
+    empty = np.concatenate([np.repeat(empty[:1], shift_px - (v0 - top), axis=0), empty,
+                            np.repeat(empty[-1:], shift_px - (bottom - v1), axis=0)])
+    change: np.ndarray | None = None
+    for d in range(2 * shift_px + 1):
+        diff = cv2.transform(cv2.absdiff(region, empty[d: d + region.shape[0]]), _MEAN3)
+        change = diff if change is None else cv2.min(change, diff)
+    assert change is not None
+    result: np.ndarray = cv2.GaussianBlur(change, (0, 0), 1.0)
+    return result
+
+
+def _width_above(rows: np.ndarray, centre: float, full: float) -> float:
+    """The finger's width over the rows above its cap: per row the run of silhouette pixels
+    through the tip column (changes elsewhere in the crossing, such as prediction errors at
+    content edges or the hand's edge, are not the finger)."""
+    if rows.shape[0] == 0:
+        return full
+    c = int(np.clip(round(centre), 0, rows.shape[1] - 1))
+    left, right = rows[:, c::-1], rows[:, c:]
+    run_left = np.where(left.all(axis=1), left.shape[1], np.argmin(left, axis=1))
+    run_right = np.where(right.all(axis=1), right.shape[1], np.argmin(right, axis=1))
+    widths = (run_left + run_right - 1)[rows[:, c]]
+    # Rows where the tip column is unchanged (content alike behind the finger) say nothing.
+    return float(np.median(widths)) if widths.size else full
+
+
+def _change_map(image: np.ndarray, expect: ExpectFn, start_row: int, lo: int, hi: int,
+                shift_px: int) -> np.ndarray:
+    """|frame − predicted empty| (mean over channels, blurred) from `start_row` down.
+
+    The prediction is placed to within a pixel or two: a pixel is changed only when it differs
+    from the prediction at every vertical shift up to `shift_px` (content edges seen at grazing
+    angles are then not changes; the finger, which hides the content, is)."""
+    height = image.shape[0]
+    region = image[start_row:, lo:hi].astype(np.float32)
+    top = max(start_row - shift_px, 0)
+    empty = expect(top, height, lo, hi)
+    # Rows of the prediction beyond the image repeat its edge rows.
+    empty = np.concatenate([np.repeat(empty[:1], shift_px - (start_row - top), axis=0), empty,
+                            np.repeat(empty[-1:], shift_px, axis=0)])
+    change = np.full(region.shape[:2], np.inf, np.float32)
+    for d in range(2 * shift_px + 1):
+        np.minimum(change, np.abs(region - empty[d: d + region.shape[0]]).mean(axis=2),
+                   out=change)
+    result: np.ndarray = cv2.GaussianBlur(change, (0, 0), 1.0)
+    return result
+
+
+def _waist(smooth: np.ndarray, full: float, params: SilhouetteParams) -> int | None:
+    """The first row where the silhouette narrows to a round cap's end: below `waist_ratio`
+    of the full width, lowest before it widens again (the mirror), and reached gradually (a
+    band of content that happens to match the finger makes the width drop within a row or two,
+    with the full width just above: that is not the cap, and the search goes on below it)."""
+    row = 0
+    while True:
+        below = np.flatnonzero(smooth[row:] < params.waist_ratio * full)
+        if below.size == 0:
+            return None
+        first = row + int(below[0])
+        end, lowest = first, smooth[first]
+        while end + 1 < smooth.size and smooth[end + 1] <= lowest + params.rise_ratio * full:
+            end += 1
+            lowest = min(lowest, smooth[end])
+        waist = first + int(np.flatnonzero(smooth[first: end + 1] <= lowest + 1e-9)[0])
+        # A tip just under the border has its cap above it: nothing to test.
+        shoulder = smooth[max(waist - params.cap_rows, 0): waist]
+        if waist < params.top_rows + params.cap_rows or \
+                float(shoulder.mean()) <= params.cap_ratio * full:
+            return waist
+        # Past the dip: the search goes on where the full width is back.
+        back = np.flatnonzero(smooth[end + 1:] >= params.waist_ratio * full)
+        if back.size == 0:
+            return None
+        row = end + 1 + int(back[0])
+
+
+def _mirror_contrast(image: np.ndarray, expect: ExpectFn, tip_u: float, tip_v: float,
+                     width_px: float, params: SilhouetteParams) -> float | None:
+    """Median change right under the tip over that beside the finger in the same rows.
+
+    A touching fingertip meets its mirror image in the glass, which adds a share of the
+    finger's light to the screen right under the tip (faint for a dark finger, but above the
+    prediction's error beside it); a hovering finger leaves a gap of unchanged screen of about
+    2 · hover · (width_px / width_mm) rows there. None when the rows or the sides are outside
+    the image."""
+    height, width = image.shape[:2]
+    rows = max(params.mirror_min_rows, round(params.mirror_rows_per_width * width_px))
+    v0 = int(np.ceil(tip_v)) + params.mirror_skip_px
+    v1 = v0 + rows
+    if v1 > height:
+        return None
+    far = params.side_far * width_px
+    a0, a1 = max(int(tip_u - far), 0), min(int(np.ceil(tip_u + far)) + 1, width)
+    m = 3                       # margin for the blur
+    b0, b1 = max(v0 - m, 0), min(v1 + m, height)
+    change = change_map(image, expect, b0, b1, a0, a1, params.shift_px)[v0 - b0: v1 - b0]
+    centre = tip_u - a0
+    half = max(2.0, width_px / 4.0)
+    u0, u1 = max(int(centre - half), 0), min(int(np.ceil(centre + half)) + 1, change.shape[1])
+    near = params.side_near * width_px
+    sides = [change[:, : max(int(centre - near), 0)],
+             change[:, min(int(centre + near), change.shape[1]):]]
+    beside = np.concatenate([side.ravel() for side in sides])
+    if u1 <= u0 or beside.size < rows:
+        return None
+    under = float(np.median(change[:, u0:u1]))
+    return under / max(float(np.median(beside)), params.noise_floor)
+
+
+def _refine(counts: np.ndarray, waist: int, full: float, params: SilhouetteParams) -> float:
+    """The tip row (region rows, sub-pixel) where the cap's chord width reaches zero."""
+    start = max(waist - 30, 0)
+    rows = np.arange(start, waist + 1)
+    w = counts[start: waist + 1]
+    use = (w >= params.fit_lo * full) & (w <= params.fit_hi * full)
+    if use.sum() >= 3:
+        slope, inter = np.polyfit(rows[use], w[use] ** 2, 1)
+        if slope < 0:
+            tip = -inter / slope
+            if waist - params.refine_up_px <= tip <= waist + 2.0:
+                return float(tip)
+    return float(waist) + 0.5

@@ -1,0 +1,91 @@
+"""The silhouette tip on drawn scenes: a finger (a bar with a round cap) and its mirror image on
+a known screen, the empty view given exactly, numbers asserted."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from hapticchat.touch.best.silhouette import SilhouetteParams, change_map, silhouette_tip
+
+HEIGHT, WIDTH = 300, 200
+START, LEFT, RIGHT, CENTRE = 10, 70, 129, 99.5   # the finger crosses the border at 70..129
+RADIUS = 30
+SKIN = (120, 150, 200)                           # BGR
+
+
+def scene(screen: np.ndarray, tip_row: int, *, gap_rows: int = 0,
+          mirror_share: float = 0.3) -> np.ndarray:
+    """`screen` with a finger whose cap ends at `tip_row` and its mirror image `gap_rows`
+    below it (a hover), which adds `mirror_share` of the finger's light to the screen."""
+    finger = np.zeros((HEIGHT, WIDTH), np.uint8)
+    cv2.rectangle(finger, (LEFT, 0), (RIGHT, tip_row - RADIUS), 255, -1)
+    cv2.circle(finger, (int(CENTRE), tip_row - RADIUS), RADIUS, 255, -1)
+    mirror = np.zeros_like(finger)
+    flipped = finger[: tip_row + 1][::-1]
+    top = tip_row + 1 + gap_rows
+    rows = min(flipped.shape[0], HEIGHT - top)
+    mirror[top: top + rows] = flipped[:rows]
+    image = screen.astype(np.float32)
+    image[mirror > 0] += mirror_share * np.array(SKIN, np.float32)
+    image[finger > 0] = SKIN
+    return np.clip(image, 0, 255).astype(np.uint8)
+
+
+def flat_screen(bgr: tuple[int, int, int]) -> np.ndarray:
+    screen = np.empty((HEIGHT, WIDTH, 3), np.uint8)
+    screen[:] = bgr
+    return screen
+
+
+def exact(screen: np.ndarray):  # type: ignore[no-untyped-def]
+    return lambda v0, v1, u0, u1: screen[v0:v1, u0:u1].astype(np.float32)
+
+
+def test_the_tip_of_a_touching_finger_within_a_row_and_its_mirror_seen() -> None:
+    screen = flat_screen((40, 40, 40))
+    for tip_row in (80, 130, 200):
+        found = silhouette_tip(scene(screen, tip_row), exact(screen), LEFT, RIGHT, START,
+                               SilhouetteParams())
+        assert found is not None
+        assert abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, (tip_row, found)
+        assert abs(found.tip_u_px - CENTRE) <= 1.0
+        assert abs(found.width_px - (RIGHT - LEFT + 1)) <= 2.0
+        assert found.mirror_contrast is not None and found.mirror_contrast > 3.0
+
+
+def test_a_hovering_finger_leaves_unchanged_screen_under_its_tip() -> None:
+    screen = flat_screen((40, 40, 40))
+    found = silhouette_tip(scene(screen, 120, gap_rows=40), exact(screen), LEFT, RIGHT, START,
+                           SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - 120.5) <= 1.5
+    assert found.mirror_contrast is not None and found.mirror_contrast < 1.0
+
+
+def test_content_of_the_finger_colour_behind_it_does_not_end_it() -> None:
+    """A band of the screen behind the finger has the finger's colour: there the finger is no
+    change at all, but the width drops abruptly, not as a round cap, so the tip lies below."""
+    screen = flat_screen((40, 40, 40))
+    screen[60:72] = SKIN
+    found = silhouette_tip(scene(screen, 160), exact(screen), LEFT, RIGHT, START,
+                           SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - 160.5) <= 1.5, found
+
+
+def test_a_finger_that_ends_above_the_border_is_not_on_the_screen() -> None:
+    screen = flat_screen((40, 40, 40))
+    image = screen.copy()
+    image[:START, LEFT: RIGHT + 1] = SKIN           # only its blurred lower edge under it
+    image[START: START + 1, LEFT + 15: RIGHT - 15] = SKIN
+    assert silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams()) is None
+
+
+def test_a_content_edge_misplaced_by_two_rows_is_no_change() -> None:
+    screen = flat_screen((30, 30, 30))
+    screen[100:] = (220, 220, 220)
+    seen = flat_screen((30, 30, 30))
+    seen[102:] = (220, 220, 220)                     # the prediction is two rows off
+    seen[150:160, 50:60] = SKIN                      # a finger pixel block is a change
+    change = change_map(seen, exact(screen), 20, 200, 0, WIDTH, shift_px=2)
+    assert float(change[95 - 20: 108 - 20].max()) < 3.0
+    assert float(change[155 - 20, 55]) > 50.0
