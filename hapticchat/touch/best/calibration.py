@@ -204,8 +204,6 @@ def calibrate_best(triangle: np.ndarray, white: np.ndarray, black: np.ndarray,
             return found[0] if found else None
 
         s_h, s_widths, s_used, s_residual = _fit_references(references, screen, by_silhouette)
-        # The model's screen points come from the map: refit it on the refined one.
-        model = fit_screen_model(black, *colours, s_h, screen, a + min(0.0, b * (width - 1)))
         silhouette = SilhouetteCalibration(model, s_h, float(np.median(s_widths)), s_used,
                                            s_residual)
     return BestCalibration(
