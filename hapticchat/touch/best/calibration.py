@@ -24,12 +24,12 @@ from hapticchat.errors import CalibrationError
 from hapticchat.settings import ScreenSettings
 from hapticchat.touch.best.finger import BestFinger, FingerParams, border_segments, follow_finger
 from hapticchat.touch.best.screen_model import ExpectFn, ScreenModel, fit_screen_model
-from hapticchat.touch.best.silhouette import SilhouetteParams, silhouette_tip
+from hapticchat.touch.best.silhouette import Plausible, SilhouetteParams, silhouette_tip
 from hapticchat.touch.border import detect_border
 from hapticchat.touch.calibration import ReferenceCapture
 
 __all__ = ["BestCalibration", "SilhouetteCalibration", "calibrate_best", "finger_width_mm",
-           "fit_border_line", "locate_fingers", "tip_predictor", "to_screen_mm"]
+           "fit_border_line", "locate_fingers", "tip_predictor", "to_screen_mm", "width_mm_at"]
 
 
 @dataclass(frozen=True)
@@ -99,7 +99,8 @@ def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndar
                    border_a: float, border_b: float, params: FingerParams,
                    predict_v: Callable[[float, float], float] | None = None,
                    expect: ExpectFn | None = None,
-                   silhouette: SilhouetteParams | None = None) -> list[BestFinger]:
+                   silhouette: SilhouetteParams | None = None,
+                   plausible: Plausible | None = None) -> list[BestFinger]:
     """Up to two fingers crossing the border of `image` (BGR): by colour, or by silhouette
     when `expect` (the screen model's view of the empty screen) is given."""
     silhouette = silhouette or SilhouetteParams()
@@ -111,7 +112,7 @@ def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndar
         start = int(np.ceil(border_a + border_b * max(left, right) if border_b > 0
                             else border_a + border_b * min(left, right))) + 2
         if expect is not None:
-            tip = silhouette_tip(image, expect, left, right, start, silhouette)
+            tip = silhouette_tip(image, expect, left, right, start, silhouette, plausible)
             finger = None if tip is None else BestFinger(
                 float(left), float(right), tip.tip_u_px, tip.tip_v_px, tip.width_px, tip.rows,
                 tip.tip_v_px, width_px=tip.width_px, mirror_contrast=tip.mirror_contrast)
@@ -132,9 +133,13 @@ def finger_width_mm(homography: np.ndarray, finger: BestFinger) -> float:
     """The finger's width near the tip, in mm on the screen plane at the tip's depth."""
     across = finger.width_px if finger.width_px is not None else (
         finger.right_u_px - finger.left_u_px + 1.0)
-    half = across / 2.0
-    x1, _ = to_screen_mm(homography, finger.tip_u_px - half, finger.tip_v_px)
-    x2, _ = to_screen_mm(homography, finger.tip_u_px + half, finger.tip_v_px)
+    return width_mm_at(homography, finger.tip_u_px, finger.tip_v_px, across)
+
+
+def width_mm_at(homography: np.ndarray, u: float, v: float, width_px: float) -> float:
+    """The width in mm on the screen plane of `width_px` image columns centred on (u, v)."""
+    x1, _ = to_screen_mm(homography, u - width_px / 2.0, v)
+    x2, _ = to_screen_mm(homography, u + width_px / 2.0, v)
     return abs(x2 - x1)
 
 

@@ -16,6 +16,7 @@ than a touching one seen at the same row, hence wider), tells touch from hover.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import cv2
@@ -23,7 +24,10 @@ import numpy as np
 
 from hapticchat.touch.best.screen_model import ExpectFn
 
-__all__ = ["SilhouetteParams", "SilhouetteTip", "change_map", "silhouette_tip"]
+__all__ = ["Plausible", "SilhouetteParams", "SilhouetteTip", "change_map", "silhouette_tip"]
+
+# (tip_u_px, tip_v_px, width_px) -> whether a touching finger could look like that there.
+Plausible = Callable[[float, float, float], bool]
 
 
 @dataclass(frozen=True)
@@ -64,8 +68,13 @@ class SilhouetteTip:
 
 
 def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
-                   start_row: int, params: SilhouetteParams) -> SilhouetteTip | None:
-    """The tip of the finger crossing the border at columns left..right, from `start_row` down."""
+                   start_row: int, params: SilhouetteParams,
+                   plausible: Plausible | None = None) -> SilhouetteTip | None:
+    """The tip of the finger crossing the border at columns left..right, from `start_row` down.
+
+    `plausible(tip_u, tip_v, width_px)` rules out a waist where no touching finger that wide
+    could end (the calibration knows how wide a touching finger looks at each row): the search
+    goes on below it."""
     height, width = image.shape[:2]
     lo, hi = max(left, 0), min(right + 1, width)
     if start_row >= height - 4 or hi - lo < 5:
@@ -85,22 +94,35 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
         tall = int(np.argmax(counts < params.waist_ratio * full))
         if full < 4 or (tall < params.min_rows and full < params.cross_ratio * (hi - lo)):
             return None
-        waist = _waist(np.convolve(counts, np.ones(3) / 3.0, mode="same"), full, params)
+        found = None
+        for waist in _waists(np.convolve(counts, np.ones(3) / 3.0, mode="same"), full, params):
+            tip = _tip_at(on, counts, waist, full, lo, params)
+            if tip is not None and (plausible is None or
+                                    plausible(tip[0], start_row + tip[1], tip[2])):
+                found = waist, tip
+                break
         complete = start_row + rows >= height
-        if complete or (waist is not None and waist + params.chunk_margin < rows):
+        if complete or (found is not None and found[0] + params.chunk_margin < rows):
             break
         rows = min(2 * rows, height - start_row)
-    if waist is None:
+    if found is None:
         return None             # the finger runs off the image bottom: no visible tip
+    waist, (tip_u, tip_v, finger_width) = found
+    contrast = _mirror_contrast(image, expect, tip_u, start_row + tip_v, finger_width, params)
+    return SilhouetteTip(tip_u, start_row + tip_v, finger_width, contrast, waist)
+
+
+def _tip_at(on: np.ndarray, counts: np.ndarray, waist: int, full: float, lo: int,
+            params: SilhouetteParams) -> tuple[float, float, float] | None:
+    """(tip u in the image, tip v in region rows, finger width) for the waist at `waist`."""
     tip_v = _refine(counts, waist, full, params)
     # The tip column: the centre of the cap's lowest rows.
     weights = on[max(waist - 6, 0): waist + 1].sum(axis=0).astype(np.float64)
     if weights.sum() <= 0:
         return None
     tip_u = lo + float((weights * np.arange(weights.size)).sum() / weights.sum())
-    finger_width = _width_above(on[max(waist - 40, 0): max(waist - 8, 1)], tip_u - lo, full)
-    contrast = _mirror_contrast(image, expect, tip_u, start_row + tip_v, finger_width, params)
-    return SilhouetteTip(tip_u, start_row + tip_v, finger_width, contrast, waist)
+    width = _width_above(on[max(waist - 40, 0): max(waist - 8, 1)], tip_u - lo, full)
+    return tip_u, tip_v, width
 
 
 _MEAN3 = np.full((1, 3), 1.0 / 3.0, np.float32)
@@ -166,8 +188,8 @@ def _change_map(image: np.ndarray, expect: ExpectFn, start_row: int, lo: int, hi
     return result
 
 
-def _waist(smooth: np.ndarray, full: float, params: SilhouetteParams) -> int | None:
-    """The first row where the silhouette narrows to a round cap's end: below `waist_ratio`
+def _waists(smooth: np.ndarray, full: float, params: SilhouetteParams) -> Iterator[int]:
+    """Rows, top down, where the silhouette narrows to a round cap's end: below `waist_ratio`
     of the full width, lowest before it widens again (the mirror), and reached gradually (a
     band of content that happens to match the finger makes the width drop within a row or two,
     with the full width just above: that is not the cap, and the search goes on below it)."""
@@ -175,7 +197,7 @@ def _waist(smooth: np.ndarray, full: float, params: SilhouetteParams) -> int | N
     while True:
         below = np.flatnonzero(smooth[row:] < params.waist_ratio * full)
         if below.size == 0:
-            return None
+            return
         first = row + int(below[0])
         end, lowest = first, smooth[first]
         while end + 1 < smooth.size and smooth[end + 1] <= lowest + params.rise_ratio * full:
@@ -186,11 +208,11 @@ def _waist(smooth: np.ndarray, full: float, params: SilhouetteParams) -> int | N
         shoulder = smooth[max(waist - params.cap_rows, 0): waist]
         if waist < params.top_rows + params.cap_rows or \
                 float(shoulder.mean()) <= params.cap_ratio * full:
-            return waist
-        # Past the dip: the search goes on where the full width is back.
+            yield waist
+        # Past this waist: the search goes on where the full width is back.
         back = np.flatnonzero(smooth[end + 1:] >= params.waist_ratio * full)
         if back.size == 0:
-            return None
+            return
         row = end + 1 + int(back[0])
 
 

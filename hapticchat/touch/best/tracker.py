@@ -23,6 +23,7 @@ from hapticchat.touch.best.calibration import (
     locate_fingers,
     tip_predictor,
     to_screen_mm,
+    width_mm_at,
 )
 from hapticchat.touch.best.finger import BestFinger, FingerParams
 from hapticchat.touch.best.screen_model import ContentPyramid, ExpectFn
@@ -40,7 +41,7 @@ class BestTracker:
                  hover_width_ratio: float = 1.6, hover_gap: float = 0.5,
                  silhouette: SilhouetteParams | None = None,
                  hover_mirror_contrast: float = 1.0, hover_faint_mirror: float = 1.7,
-                 hover_faint_width_ratio: float = 1.25) -> None:
+                 hover_faint_width_ratio: float = 1.25, max_width_ratio: float = 1.8) -> None:
         self.calibration = calibration
         self.params = params or FingerParams()
         self.silhouette = silhouette or SilhouetteParams()
@@ -49,6 +50,7 @@ class BestTracker:
         self.hover_mirror_contrast = hover_mirror_contrast
         self.hover_faint_mirror = hover_faint_mirror
         self.hover_faint_width_ratio = hover_faint_width_ratio
+        self.max_width_ratio = max_width_ratio
         self._shown: tuple[np.ndarray, ContentPyramid] | None = None
         self._predict = tip_predictor(calibration.homography, calibration.touch_width_mm,
                                       calibration.border_a_px, calibration.camera_height_px)
@@ -71,9 +73,14 @@ class BestTracker:
         if expect is not None and cal.silhouette is not None:
             homography, touch_width = cal.silhouette.homography, cal.silhouette.touch_width_mm
         touches = []
+
+        def plausible(u: float, v: float, width_px: float) -> bool:
+            # A waist where a touching finger would look far narrower is content, not the tip.
+            return width_mm_at(homography, u, v, width_px) <= self.max_width_ratio * touch_width
+
         for finger in locate_fingers(image, cal.band_rows, cal.empty_band, cal.border_a_px,
                                      cal.border_b, self.params, self._predict, expect,
-                                     self.silhouette):
+                                     self.silhouette, plausible):
             width_ratio = finger_width_mm(homography, finger) / touch_width
             if self._hovering(finger, width_ratio):
                 continue
@@ -134,3 +141,4 @@ class BestTracker:
         """The (first) touch in one BGR image, or None."""
         touches = self.process_all(image, t_ms, displayed)
         return touches[0] if touches else None
+
