@@ -89,3 +89,22 @@ def test_a_content_edge_misplaced_by_two_rows_is_no_change() -> None:
     change = change_map(seen, exact(screen), 20, 200, 0, WIDTH, shift_px=2)
     assert float(change[95 - 20: 108 - 20].max()) < 3.0
     assert float(change[155 - 20, 55]) > 50.0
+
+
+def test_an_implausible_waist_is_passed_over() -> None:
+    """The caller's `plausible` (how wide a touching finger looks at a row) rules out a waist;
+    with none left there is no tip."""
+    screen = flat_screen((40, 40, 40))
+    image = scene(screen, 150)
+    seen: list[tuple[float, float, float]] = []
+
+    def nowhere(u: float, v: float, width_px: float) -> bool:
+        seen.append((u, v, width_px))
+        return False
+
+    assert silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
+                          nowhere) is None
+    assert seen and abs(seen[0][1] - 150.5) <= 1.5 and abs(seen[0][2] - 60) <= 2
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
+                           lambda u, v, w: w <= 1.6 * 60)
+    assert found is not None and abs(found.tip_v_px - 150.5) <= 1.5
