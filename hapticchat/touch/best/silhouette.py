@@ -7,11 +7,13 @@ colour or not. Row by row inside the finger's border crossing, the changed pixel
 finger's silhouette: constant width, then the rounded cap narrowing to the contact point, then
 (for a touch) the mirror's cap widening again right under it. The tip is that waist: the first
 row where the width falls below `waist_ratio` of the finger's width and reaches its minimum
-before it widens again. Near a round cap the chord width w obeys w² ∝ (v_tip − v), so the tip
-row is refined to a fraction of a pixel by a line fitted to w² over the cap's lower rows. Under
-a hovering finger the unchanged screen shows through a gap before the mirror begins; the number
-of such rows, with the finger's width near the tip (a hovering finger is closer to the camera
-than a touching one seen at the same row, hence wider), tells touch from hover.
+before it widens again, reached gradually (a band of content of the finger's colour behind it
+makes an abrupt dip instead) and where a touching finger that wide could end (the caller's
+`plausible`). Near a round cap the chord width w obeys w² ∝ (v_tip − v), so the tip row is
+refined to a fraction of a pixel by a line fitted to w² over the cap's lower rows. Under a
+touching tip the mirror changes the screen; under a hovering one the unchanged screen shows
+through a gap: the change right under the tip over that beside the finger (`mirror_contrast`)
+tells touch from hover.
 """
 
 from __future__ import annotations
@@ -58,7 +60,7 @@ class SilhouetteParams:
 
 @dataclass(frozen=True)
 class SilhouetteTip:
-    """Tip (u, v) in image px (sub-pixel), the finger's width above the cap and the mirror gap."""
+    """Tip (u, v) in image px (sub-pixel), the finger's width above its cap, the mirror test."""
 
     tip_u_px: float
     tip_v_px: float
@@ -164,28 +166,6 @@ def _width_above(rows: np.ndarray, centre: float, full: float) -> float:
     widths = (run_left + run_right - 1)[rows[:, c]]
     # Rows where the tip column is unchanged (content alike behind the finger) say nothing.
     return float(np.median(widths)) if widths.size else full
-
-
-def _change_map(image: np.ndarray, expect: ExpectFn, start_row: int, lo: int, hi: int,
-                shift_px: int) -> np.ndarray:
-    """|frame − predicted empty| (mean over channels, blurred) from `start_row` down.
-
-    The prediction is placed to within a pixel or two: a pixel is changed only when it differs
-    from the prediction at every vertical shift up to `shift_px` (content edges seen at grazing
-    angles are then not changes; the finger, which hides the content, is)."""
-    height = image.shape[0]
-    region = image[start_row:, lo:hi].astype(np.float32)
-    top = max(start_row - shift_px, 0)
-    empty = expect(top, height, lo, hi)
-    # Rows of the prediction beyond the image repeat its edge rows.
-    empty = np.concatenate([np.repeat(empty[:1], shift_px - (start_row - top), axis=0), empty,
-                            np.repeat(empty[-1:], shift_px, axis=0)])
-    change = np.full(region.shape[:2], np.inf, np.float32)
-    for d in range(2 * shift_px + 1):
-        np.minimum(change, np.abs(region - empty[d: d + region.shape[0]]).mean(axis=2),
-                   out=change)
-    result: np.ndarray = cv2.GaussianBlur(change, (0, 0), 1.0)
-    return result
 
 
 def _waists(smooth: np.ndarray, full: float, params: SilhouetteParams) -> Iterator[int]:
