@@ -2,7 +2,8 @@
 
 `tracker_from_touchset(touchset, settings)` returns the paper's `TouchTracker` (triangle and the
 first two references, as the paper) or the `BestTracker` (triangle, white and black captures,
-every reference), and how many references it used. Both answer `process(image, t_ms)`.
+every reference, and the red, green and blue captures for its screen model when the touchset
+has them), and how many references it used. Both answer `process(image, t_ms, displayed)`.
 """
 
 from __future__ import annotations
