@@ -23,7 +23,12 @@ import numpy as np
 from hapticchat.errors import CalibrationError
 from hapticchat.settings import ScreenSettings
 from hapticchat.touch.best.finger import BestFinger, FingerParams, border_segments, follow_finger
-from hapticchat.touch.best.screen_model import ExpectFn, ScreenModel, fit_screen_model
+from hapticchat.touch.best.screen_model import (
+    ContentPyramid,
+    ExpectFn,
+    ScreenModel,
+    fit_screen_model,
+)
 from hapticchat.touch.best.silhouette import Plausible, SilhouetteParams, silhouette_tip
 from hapticchat.touch.border import detect_border
 from hapticchat.touch.calibration import ReferenceCapture
@@ -198,13 +203,16 @@ def calibrate_best(triangle: np.ndarray, white: np.ndarray, black: np.ndarray,
             raise ValueError("reference_displayed needs one entry per reference")
         black_screen = np.zeros((screen.height_px, screen.width_px, 3), np.uint8)
         model = fit_screen_model(black, *colours, homography, screen, a + min(0.0, b * (width - 1)))
+        # References usually share one displayed image: its mip levels are made once.
+        pyramids: dict[int, ContentPyramid] = {}
 
         def by_silhouette(ref: ReferenceCapture, k: int) -> BestFinger | None:
             displayed = shown[k]
             if displayed is None:
                 displayed = black_screen
+            content = pyramids.setdefault(id(displayed), ContentPyramid(displayed))
             found = locate_fingers(ref.image, rows, empty, a, b, params,
-                                   expect=model.expect(displayed),
+                                   expect=model.expect(content),
                                    silhouette=silhouette_params)
             return found[0] if found else None
 

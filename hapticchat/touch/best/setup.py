@@ -46,9 +46,11 @@ def best_calibration_from_touchset(touchset: Touchset,
     if {"red", "green", "blue"} <= names:
         red, green, blue = (load(touchset.pattern(c).captured) for c in ("red", "green", "blue"))
         colours = (red, green, blue)
-        # What the screen showed for each reference (black unless the touchset names another).
-        shown = [load(touchset.pattern(r.displayed).displayed) if r.displayed in names else None
-                 for r in touchset.references]
+        # What the screen showed for each reference (black unless the touchset names another),
+        # each image read once: references sharing it share its mip levels too.
+        images = {name: load(touchset.pattern(name).displayed)
+                  for name in {r.displayed for r in touchset.references} & names}
+        shown = [images.get(r.displayed) for r in touchset.references]
     return calibrate_best(load(touchset.pattern("triangle").captured),
                           load(touchset.pattern("white").captured),
                           load(touchset.pattern("black").captured),
