@@ -72,6 +72,25 @@ def test_content_of_the_finger_colour_behind_it_does_not_end_it() -> None:
     assert found is not None and abs(found.tip_v_px - 160.5) <= 1.5, found
 
 
+def test_content_of_the_finger_colour_shaped_like_its_cap_is_filled_by_its_hidden_edges() -> None:
+    """Behind the finger the screen shows a diamond of the finger's colour (a patch of skin in
+    the video), widest at row 60: the finger's change narrows to nothing there and widens
+    again, like a cap meeting its mirror. But the finger hides the diamond's top and bottom
+    edges, which the prediction has and the frame does not: the diamond is filled and the tip
+    is found below it. Without the fill the diamond is taken for the tip."""
+    screen = flat_screen((40, 40, 40))
+    diamond = np.array([[CENTRE, 35], [CENTRE + 45, 60], [CENTRE, 85], [CENTRE - 45, 60]],
+                       np.int32)
+    cv2.fillPoly(screen, [diamond], SKIN)
+    tip_row = 170
+    image = scene(screen, tip_row)
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
+    unfilled = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                              SilhouetteParams(fill_rows=0))
+    assert unfilled is not None and unfilled.tip_v_px < 85, unfilled
+
+
 def test_a_finger_that_ends_above_the_border_is_not_on_the_screen() -> None:
     screen = flat_screen((40, 40, 40))
     image = screen.copy()

@@ -56,6 +56,9 @@ class SilhouetteParams:
     chunk_margin: int = 24          # rows the waist must leave below it in a chunk
     cap_rows: int = 8               # over this many rows above its end a cap is ...
     cap_ratio: float = 0.6          # ... on average narrower than this share of the width
+    edge_level: float = 16.0        # a content edge: rows 2 apart differ by this much (0–255)
+    edge_keep: float = 0.3          # ... hidden where the frame keeps less than this share of it
+    fill_rows: int = 40             # content between hidden edges this close is behind the finger
 
 
 @dataclass(frozen=True)
@@ -85,9 +88,7 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
     # chunks until the waist is found with rows to spare below it.
     rows = min(params.chunk_rows, height - start_row)
     while True:
-        change = change_map(image, expect, start_row, start_row + rows, lo, hi,
-                            params.shift_px)
-        on = change >= params.change_level
+        on = _silhouette(image, expect, start_row, start_row + rows, lo, hi, params)
         counts = on.sum(axis=1).astype(np.float64)
         full = float(counts[: params.top_rows].max())
         # A silhouette a few rows tall and narrower than the border crossing is the blurred
@@ -137,13 +138,22 @@ def change_map(image: np.ndarray, expect: ExpectFn, v0: int, v1: int, u0: int, u
     The prediction is placed to within a pixel or two: a pixel is changed only when it differs
     from the prediction at every vertical shift up to `shift_px` (content edges seen at grazing
     angles are then not changes; the finger, which hides the content, is)."""
-    height = image.shape[0]
     region = image[v0:v1, u0:u1].astype(np.float32)
+    return _change(region, _expected(expect, image.shape[0], v0, v1, u0, u1, shift_px),
+                   shift_px)
+
+
+def _expected(expect: ExpectFn, height: int, v0: int, v1: int, u0: int, u1: int,
+              shift_px: int) -> np.ndarray:
+    """The predicted empty screen in rows v0 − shift_px : v1 + shift_px (rows beyond the
+    image repeat its edge rows)."""
     top, bottom = max(v0 - shift_px, 0), min(v1 + shift_px, height)
     empty = expect(top, bottom, u0, u1)
-    # Rows of the prediction beyond the image repeat its edge rows.
-    empty = np.concatenate([np.repeat(empty[:1], shift_px - (v0 - top), axis=0), empty,
-                            np.repeat(empty[-1:], shift_px - (bottom - v1), axis=0)])
+    return np.concatenate([np.repeat(empty[:1], shift_px - (v0 - top), axis=0), empty,
+                           np.repeat(empty[-1:], shift_px - (bottom - v1), axis=0)])
+
+
+def _change(region: np.ndarray, empty: np.ndarray, shift_px: int) -> np.ndarray:
     change: np.ndarray | None = None
     for d in range(2 * shift_px + 1):
         diff = cv2.transform(cv2.absdiff(region, empty[d: d + region.shape[0]]), _MEAN3)
@@ -151,6 +161,44 @@ def change_map(image: np.ndarray, expect: ExpectFn, v0: int, v1: int, u0: int, u
     assert change is not None
     result: np.ndarray = cv2.GaussianBlur(change, (0, 0), 1.0)
     return result
+
+
+def _silhouette(image: np.ndarray, expect: ExpectFn, v0: int, v1: int, u0: int, u1: int,
+                params: SilhouetteParams) -> np.ndarray:
+    """The finger's pixels in rows v0:v1, columns u0:u1: changed from the prediction, or in a
+    band of content between two of its edges that the frame no longer shows.
+
+    Content of the finger's colour behind it (at grazing angles a horizontal band) leaves no
+    change there, but the finger still hides the band's top and bottom edges: rows of the
+    prediction two apart differ by `edge_level`, the frame's (within `shift_px` rows) by less
+    than `edge_keep` of that. Between two such hidden edges of a column at most `fill_rows`
+    apart, the finger covers the content."""
+    s = params.shift_px
+    region = image[v0:v1, u0:u1].astype(np.float32)
+    empty = _expected(expect, image.shape[0], v0, v1, u0, u1, s)
+    on: np.ndarray = _change(region, empty, s) >= params.change_level
+    if params.fill_rows <= 0 or region.shape[0] < 3:
+        return on
+    step_pred = _vertical_step(empty[s - 1: s + region.shape[0] + 1])
+    seen = np.concatenate([region[:1], region, region[-1:]])
+    step_seen = cv2.dilate(_vertical_step(seen), np.ones((2 * s + 1, 1), np.uint8))
+    hidden = (step_pred >= params.edge_level) & (step_seen <= params.edge_keep * step_pred)
+    rows = np.arange(region.shape[0])[:, None]
+    above = np.maximum.accumulate(np.where(hidden, rows, -(10 ** 6)), axis=0)
+    below = np.minimum.accumulate(np.where(hidden, rows, 10 ** 6)[::-1], axis=0)[::-1]
+    gap = below - above
+    inside = (gap >= 2) & (gap <= params.fill_rows)   # strictly between two hidden edges
+    # ... and the two edge rows themselves.
+    ends = hidden & (np.vstack([inside[1:], inside[-1:] & False]) |
+                     np.vstack([inside[:1] & False, inside[:-1]]))
+    filled: np.ndarray = on | inside | ends
+    return filled
+
+
+def _vertical_step(rows: np.ndarray) -> np.ndarray:
+    """|row r+1 − row r−1| (mean over channels) for the rows between the first and last."""
+    step: np.ndarray = cv2.transform(cv2.absdiff(rows[2:], rows[:-2]), _MEAN3)
+    return step
 
 
 def _width_above(rows: np.ndarray, centre: float, full: float) -> float:
