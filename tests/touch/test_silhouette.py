@@ -91,6 +91,18 @@ def test_content_of_the_finger_colour_shaped_like_its_cap_is_filled_by_its_hidde
     assert unfilled is not None and unfilled.tip_v_px < 85, unfilled
 
 
+def test_prediction_errors_beside_the_tip_do_not_pull_its_column() -> None:
+    """A streak the prediction misses (content it places badly) runs at the crossing's left
+    edge through the tip's rows: the tip column is the cap's own centre all the same."""
+    screen = flat_screen((40, 40, 40))
+    image = scene(screen, 160)
+    image[158:190, LEFT: LEFT + 3] = (90, 90, 90)
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - 160.5) <= 2.5, found
+    # The centroid of the cap's last rows alone lands 2.8 px towards the streak.
+    assert abs(found.tip_u_px - CENTRE) <= 1.5, found
+
+
 def test_a_finger_that_ends_above_the_border_is_not_on_the_screen() -> None:
     screen = flat_screen((40, 40, 40))
     image = screen.copy()

@@ -119,11 +119,25 @@ def _tip_at(on: np.ndarray, counts: np.ndarray, waist: int, full: float, lo: int
             params: SilhouetteParams) -> tuple[float, float, float] | None:
     """(tip u in the image, tip v in region rows, finger width) for the waist at `waist`."""
     tip_v = _refine(counts, waist, full, params)
-    # The tip column: the centre of the cap's lowest rows.
-    weights = on[max(waist - 6, 0): waist + 1].sum(axis=0).astype(np.float64)
-    if weights.sum() <= 0:
+    # The tip column: the median centre of the cap's rows (those of the w² fit), each row's
+    # changed pixels within the finger above them (its centre ± half the crossing). The last
+    # rows alone can hold only a few pixels of a faint tip, or prediction errors beside it.
+    cols = np.arange(on.shape[1])
+    body = on[max(waist - 24, 0): max(waist - 8, 1)].sum(axis=0).astype(np.float64)
+    start = max(waist - 30, 0)
+    inside = on[start: waist + 1]
+    if body.sum() > 0:
+        centre = float((body * cols).sum() / body.sum())
+        inside = inside & (np.abs(cols - centre) <= full / 2.0)
+    n = inside.sum(axis=1)
+    w = counts[start: waist + 1]
+    rows = (w >= params.fit_lo * full) & (w <= params.fit_hi * full) & (n >= 3)
+    if rows.sum() < 3:
+        rows = n >= 1
+        rows[: max(rows.size - 7, 0)] = False       # the cap's lowest rows
+    if not rows.any():
         return None
-    tip_u = lo + float((weights * np.arange(weights.size)).sum() / weights.sum())
+    tip_u = lo + float(np.median((inside[rows] * cols).sum(axis=1) / n[rows]))
     width = _width_above(on[max(waist - 40, 0): max(waist - 8, 1)], tip_u - lo, full)
     return tip_u, tip_v, width
 
