@@ -103,6 +103,19 @@ def test_prediction_errors_beside_the_tip_do_not_pull_its_column() -> None:
     assert abs(found.tip_u_px - CENTRE) <= 1.5, found
 
 
+def test_a_narrow_stripe_of_the_finger_colour_behind_it_does_not_narrow_it() -> None:
+    """A vertical stripe of the finger's colour (5 px) behind the finger beside the tip column:
+    the finger's width runs across that gap."""
+    screen = flat_screen((40, 40, 40))
+    screen[:, int(CENTRE) + 10: int(CENTRE) + 15] = SKIN
+    image = scene(screen, 160)
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.width_px - (RIGHT - LEFT + 1)) <= 2.0, found
+    unbridged = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                               SilhouetteParams(bridge_px=1))
+    assert unbridged is not None and unbridged.width_px < 50, unbridged
+
+
 def test_a_finger_that_ends_above_the_border_is_not_on_the_screen() -> None:
     screen = flat_screen((40, 40, 40))
     image = screen.copy()

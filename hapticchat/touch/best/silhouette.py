@@ -59,6 +59,7 @@ class SilhouetteParams:
     edge_level: float = 16.0        # a content edge: rows 2 apart differ by this much (0–255)
     edge_keep: float = 0.3          # ... hidden where the frame keeps less than this share of it
     fill_rows: int = 40             # content between hidden edges this close is behind the finger
+    bridge_px: int = 9              # the finger's width runs across gaps narrower than this
 
 
 @dataclass(frozen=True)
@@ -138,7 +139,8 @@ def _tip_at(on: np.ndarray, counts: np.ndarray, waist: int, full: float, lo: int
     if not rows.any():
         return None
     tip_u = lo + float(np.median((inside[rows] * cols).sum(axis=1) / n[rows]))
-    width = _width_above(on[max(waist - 40, 0): max(waist - 8, 1)], tip_u - lo, full)
+    width = _width_above(on[max(waist - 40, 0): max(waist - 8, 1)], tip_u - lo, full,
+                         params.bridge_px)
     return tip_u, tip_v, width
 
 
@@ -215,12 +217,18 @@ def _vertical_step(rows: np.ndarray) -> np.ndarray:
     return step
 
 
-def _width_above(rows: np.ndarray, centre: float, full: float) -> float:
+def _width_above(rows: np.ndarray, centre: float, full: float, bridge_px: int) -> float:
     """The finger's width over the rows above its cap: per row the run of silhouette pixels
-    through the tip column (changes elsewhere in the crossing, such as prediction errors at
-    content edges or the hand's edge, are not the finger)."""
+    through the tip column, across gaps narrower than `bridge_px` (changes elsewhere in the
+    crossing, such as prediction errors at content edges or the hand's edge, are not the
+    finger)."""
     if rows.shape[0] == 0:
         return full
+    if bridge_px > 1:
+        # Gaps of a few pixels inside the finger (its shading matching the content there) do
+        # not end its width.
+        rows = cv2.morphologyEx(rows.astype(np.uint8), cv2.MORPH_CLOSE,
+                                np.ones((1, bridge_px), np.uint8)).astype(bool)
     c = int(np.clip(round(centre), 0, rows.shape[1] - 1))
     left, right = rows[:, c::-1], rows[:, c:]
     run_left = np.where(left.all(axis=1), left.shape[1], np.argmin(left, axis=1))
