@@ -40,8 +40,8 @@ class BestTracker:
     def __init__(self, calibration: BestCalibration, params: FingerParams | None = None, *,
                  hover_width_ratio: float = 1.6, hover_gap: float = 0.5,
                  silhouette: SilhouetteParams | None = None,
-                 hover_mirror_contrast: float = 1.0, hover_faint_mirror: float = 1.7,
-                 hover_faint_width_ratio: float = 1.25, max_width_ratio: float = 1.6) -> None:
+                 hover_mirror_contrast: float = 1.0, hover_faint_mirror: float = 1.4,
+                 hover_faint_width_ratio: float = 1.4, max_width_ratio: float = 1.6) -> None:
         self.calibration = calibration
         self.params = params or FingerParams()
         self.silhouette = silhouette or SilhouetteParams()
