@@ -1,9 +1,10 @@
 """The touch tracker's commands: `calibrate`, `track`, `bench accuracy`, `bench speed`.
 
-This is the I/O edge of `hapticchat.touch`: it reads touchsets, cameras and video files, writes
-and reads the calibration YAML, prints one JSON line per touch, and prints Table 1. Errors a user
-can cause (no such file, a camera that will not open, a calibration that does not fit) surface as
-one-line `HapticChatError`s.
+This is the I/O edge of `hapticchat.touch`: it reads touchsets, cameras and video files, saves
+and opens calibrations (`hapticchat.apps.calibration_store`: the paper's YAML file, the best
+tracker's folder), prints one JSON line per touch, and prints Table 1. Errors a user can cause
+(no such file, a camera that will not open, a calibration that does not fit) surface as one-line
+`HapticChatError`s.
 """
 
 from __future__ import annotations
@@ -19,22 +20,27 @@ from typing import Any
 
 import cv2
 import numpy as np
-import yaml
 
+from hapticchat.apps.calibration_store import (
+    StagedCalibration,
+    captures_from_touchset,
+    describe_best,
+    load_calibration,
+    load_tracker,
+    save_calibration,
+)
 from hapticchat.bench.accuracy import (
     DisplayedImages,
     calibrate_from_touchset,
     evaluate,
     format_table,
-    make_tracker,
     plot_boxplots,
     report_to_json,
 )
-from hapticchat.errors import CalibrationError, HapticChatError
+from hapticchat.errors import HapticChatError
 from hapticchat.settings import Config, TrackerSettings
 from hapticchat.sim.touchset import read_touchset
 from hapticchat.sources import CaptureSource, apply_camera_controls
-from hapticchat.touch.calibration import Calibration, calibration_from_dict, calibration_to_dict
 from hapticchat.touch.tracker import Touch
 
 __all__ = [
@@ -62,31 +68,19 @@ def tracker_settings(config: Config, *, method: str | None = None, continuity: b
     return dataclasses.replace(settings, **changes)
 
 
-def save_calibration(calibration: Calibration, path: Path) -> None:
-    text = "# hapticchat touch calibration (`hapticchat calibrate`)\n" + yaml.safe_dump(
-        calibration_to_dict(calibration), sort_keys=False)
-    try:
-        path.write_text(text, encoding="utf-8")
-    except OSError as exc:
-        raise CalibrationError(f"{path}: cannot write ({exc.strerror})") from exc
+def calibrate_touchset(config: Config, directory: Path, out: Path, *,
+                       method: str | None = None) -> str:
+    """Calibrate from a touchset's captures and save the calibration; a summary line.
 
-
-def load_calibration(path: Path) -> Calibration:
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise CalibrationError(
-            f"{path}: cannot read ({exc.strerror}); make one with `hapticchat calibrate`"
-        ) from exc
-    except yaml.YAMLError as exc:
-        raise CalibrationError(f"{path}: not valid YAML; make a new one with "
-                               "`hapticchat calibrate`") from exc
-    return calibration_from_dict(data, source=str(path))
-
-
-def calibrate_touchset(config: Config, directory: Path, out: Path) -> str:
-    """Calibrate from a touchset's captures and write the calibration YAML; a summary line."""
-    calibration = calibrate_from_touchset(read_touchset(directory), config.tracker)
+    Method best saves a calibration folder of the touchset's calibration captures (its test
+    frames left out); method paper the YAML file."""
+    settings = tracker_settings(config, method=method)
+    touchset = read_touchset(directory)
+    if settings.method == "best":
+        staged = StagedCalibration(out, captures_from_touchset(touchset))
+        staged.commit()
+        return describe_best(out, staged.calibration, len(touchset.references))
+    calibration = calibrate_from_touchset(touchset, settings)
     save_calibration(calibration, out)
     r1, r2 = calibration.references[:2]
     return (f"{out}: border row {calibration.border_v_px:.1f} px, roll {calibration.roll_deg:.1f}°,"
@@ -107,26 +101,50 @@ def _touch_json(touch: Touch, frame: int | str) -> str:
     })
 
 
-def _touchset_frames(directory: Path) -> Iterator[tuple[str, np.ndarray, float]]:
+Frames = Iterator[tuple[Any, np.ndarray, float, np.ndarray | None]]
+
+
+def _touchset_frames(directory: Path, static: np.ndarray | None) -> Frames:
+    """(name, image, t_ms, displayed): what the screen showed is `static` when given, else
+    what the touchset names for the frame (`Touchset.displayed_name`), as the benches use."""
     touchset = read_touchset(directory)
+    shown = DisplayedImages(touchset)
     for i, entry in enumerate(touchset.frames):
-        yield entry.image, touchset.load_image(entry.image), i * 1000.0 / 30.0
+        displayed = static if static is not None else shown.get(entry)
+        yield entry.image, touchset.load_image(entry.image), i * 1000.0 / 30.0, displayed
 
 
-def _capture_frames(source: CaptureSource) -> Iterator[tuple[int, np.ndarray, float]]:
+def _capture_frames(source: CaptureSource, static: np.ndarray | None) -> Frames:
     while (frame := source.read()) is not None:
-        yield frame.index, frame.image, frame.t_ms
+        yield frame.index, frame.image, frame.t_ms, static
+
+
+def _read_displayed(path: Path) -> np.ndarray:
+    image = cv2.imread(str(path), cv2.IMREAD_COLOR) if path.is_file() else None
+    if image is None:
+        raise HapticChatError(f"{path}: cannot read the displayed image (give a PNG or JPEG "
+                              "of what the screen shows)")
+    return image
 
 
 def track(config: Config, *, calib: Path, camera: int | None = None, video: Path | None = None,
-          touchset: Path | None = None) -> int:
-    """Print one JSON line per located touch from a webcam, a video file or a touchset."""
-    calibration = load_calibration(calib)
-    tracker = make_tracker(calibration, config.tracker)
+          touchset: Path | None = None, displayed: Path | None = None) -> int:
+    """Print one JSON line per located touch from a webcam, a video file or a touchset.
+
+    The calibration decides the method (a folder: best, a YAML file: paper); a line on stderr
+    says so when that is not `tracker.method`. `displayed` is a still image of what the screen
+    shows, for the best tracker's silhouette path (without it, and outside a touchset that
+    names its screens, the best tracker finds fingers by colour)."""
+    loaded = load_tracker(calib, config.tracker)
+    note = loaded.note(config.tracker.method)
+    if note is not None:
+        print(note, file=sys.stderr)
+    tracker = loaded.tracker
+    static = None if displayed is None else _read_displayed(displayed)
     source: CaptureSource | None = None
-    frames: Iterator[tuple[Any, np.ndarray, float]]
+    frames: Frames
     if touchset is not None:
-        frames = _touchset_frames(touchset)
+        frames = _touchset_frames(touchset, static)
     else:
         if video is not None and not video.is_file():
             raise HapticChatError(f"{video}: no such video file")
@@ -139,10 +157,10 @@ def track(config: Config, *, calib: Path, camera: int | None = None, video: Path
                 print(f"camera {camera}: could not set {', '.join(refused)} (the backend "
                       "refused; set them with the camera's own tool, e.g. v4l2-ctl)",
                       file=sys.stderr)
-        frames = _capture_frames(source)
+        frames = _capture_frames(source, static)
     try:
-        for name, image, t_ms in frames:
-            touch = tracker.process(image, t_ms)
+        for name, image, t_ms, shown in frames:
+            touch = tracker.process(image, t_ms, shown)
             if touch is not None:
                 print(_touch_json(touch, name), flush=True)
     finally:

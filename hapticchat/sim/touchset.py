@@ -303,6 +303,23 @@ class TouchsetWriter:
             "image": self._write(f"calib/ref_{k}.png", image), "displayed": displayed,
         })
 
+    def add_shown_reference(self, x_px: float, y_px: float, image: np.ndarray,
+                            shown: np.ndarray) -> str:
+        """A reference touched while the screen showed `shown` (e.g. its dot); returns the name.
+
+        The reference's `displayed` names a pattern `ref_<k>` whose displayed image is `shown`
+        and whose capture is the reference's own image (one file for both: the camera saw
+        exactly that while the screen showed it), so a reader knows what was on screen."""
+        k = len(self._references)
+        name = f"ref_{k}"
+        self.add_reference(x_px, y_px, image, displayed=name)
+        self._patterns.append({
+            "name": name,
+            "displayed": self._write(f"patterns/{name}.png", shown),
+            "captured": self._references[-1]["image"],
+        })
+        return name
+
     def add_frame(self, image: np.ndarray, touch: TouchPoint | None, *,
                   hover_mm: float | None = None, group: Mapping[str, str] | None = None) -> None:
         entry: dict[str, Any] = {

@@ -5,7 +5,8 @@ full-screen view, so screen pixel (x, y) is where the user sees it), and the tou
 exactly these as `displayed`, so a recorded or synthetic capture always matches its pattern.
 The reference points are the paper's (docs/geometry.md and the touchset format): the
 horizontal midpoint at 1/3 of the height, and 101 px (of 1280, scaled) right of it at 22/30 of
-the height. The five verification dots (the paper's Fig. 12 procedure) lie inside the
+the height; the best tracker takes seven more spread over the camera's view
+(`best_reference_points`). The five verification dots (the paper's Fig. 12 procedure) lie inside the
 camera's visible triangle. `Steadiness` decides when a finger has rested on a dot long
 enough to capture.
 """
@@ -24,6 +25,7 @@ from hapticchat.settings import ScreenSettings
 __all__ = [
     "ScreenPoint",
     "Steadiness",
+    "best_reference_points",
     "dot_screen",
     "reference_points",
     "triangle_pattern",
@@ -53,6 +55,29 @@ def reference_points(screen: ScreenSettings) -> tuple[ScreenPoint, ScreenPoint]:
     w, h = screen.width_px, screen.height_px
     return (ScreenPoint(w / 2.0, h / 3.0),
             ScreenPoint(w / 2.0 + 101.0 * w / 1280.0, 22.0 * h / 30.0))
+
+
+def best_reference_points(screen: ScreenSettings) -> tuple[ScreenPoint, ...]:
+    """The paper's two references, then 7 of a 3×3 grid inside the camera's visible triangle.
+
+    The best tracker fits a homography to every reference (≥ 4, up to the touchset's 9), so they
+    should spread over the region touched. The grid's rows lie at 40 %, 63 % and 86 % of the
+    height, its columns on the midline and at ±60 % of the half-width a 60° webcam about 20 mm
+    above the screen sees at that row (`hapticchat.apps.record.dot_grid`'s rule); the top- and
+    middle-centre points are left out because the paper's two already sample there (as the
+    rendered touchsets' references, docs/renderer.md). Every point is a whole pixel: the dot is
+    drawn centred on one (`dot_screen`), and a saved touchset keeps it exactly.
+    """
+    mm_x, mm_y = screen.mm_per_px_x, screen.mm_per_px_y
+    points = [(p.x_px, p.y_px) for p in reference_points(screen)]
+    for row, fy in enumerate((0.40, 0.63, 0.86)):
+        y_mm = fy * screen.height_mm
+        half_mm = min(0.5 * (y_mm + 20.0), screen.width_mm / 2 - 15.0)
+        for col in (-0.6, 0.0, 0.6):
+            if col == 0.0 and row < 2:
+                continue
+            points.append(((screen.width_mm / 2 + col * half_mm) / mm_x, y_mm / mm_y))
+    return tuple(ScreenPoint(float(round(x)), float(round(y))) for x, y in points)
 
 
 def verification_points(screen: ScreenSettings) -> tuple[ScreenPoint, ...]:
