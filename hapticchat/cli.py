@@ -130,8 +130,11 @@ def _add_calibrate(subparsers: Subparsers) -> None:
     source.add_argument("--camera", metavar="N",
                         help="live guided calibration in the browser with this touch camera: "
                         "webcam index, video file, or `synthetic` (no webcam)")
-    parser.add_argument("--out", type=Path, required=True, metavar="FILE",
-                        help="calibration YAML to write")
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR|FILE",
+                        help="where to save: a folder for method best (the captures), a YAML "
+                        "file for --method paper")
+    parser.add_argument("--method", choices=("paper", "best"), default=None,
+                        help="tracker method to calibrate (default: tracker.method)")
     parser.set_defaults(run=_run_calibrate)
 
 
@@ -139,10 +142,10 @@ def _run_calibrate(args: argparse.Namespace, config: Config) -> int:
     if args.camera is not None:
         from hapticchat.apps.calibrate_live import run_calibrate_live
 
-        return run_calibrate_live(config, camera=args.camera, out=args.out)
+        return run_calibrate_live(config, camera=args.camera, out=args.out, method=args.method)
     from hapticchat.apps.tracking import calibrate_touchset
 
-    print(calibrate_touchset(config, args.touchset, args.out))
+    print(calibrate_touchset(config, args.touchset, args.out, method=args.method))
     return 0
 
 
@@ -178,8 +181,12 @@ def _add_track(subparsers: Subparsers) -> None:
     source.add_argument("--camera", type=int, metavar="N", help="webcam device index")
     source.add_argument("--video", type=Path, metavar="FILE", help="video file")
     source.add_argument("--touchset", type=Path, metavar="DIR", help="touchset folder")
-    parser.add_argument("--calib", type=Path, required=True, metavar="FILE",
-                        help="calibration YAML from `hapticchat calibrate`")
+    parser.add_argument("--calib", type=Path, required=True, metavar="DIR|FILE",
+                        help="calibration from `hapticchat calibrate`: a folder runs the best "
+                        "tracker, a YAML file the paper's")
+    parser.add_argument("--displayed", type=Path, metavar="IMAGE",
+                        help="what the screen shows (a still image), for the best tracker's "
+                        "silhouette path (default: a touchset's own screens, else none)")
     parser.set_defaults(run=_run_track)
 
 
@@ -187,7 +194,7 @@ def _run_track(args: argparse.Namespace, config: Config) -> int:
     from hapticchat.apps.tracking import track
 
     return track(config, calib=args.calib, camera=args.camera, video=args.video,
-                 touchset=args.touchset)
+                 touchset=args.touchset, displayed=args.displayed)
 
 
 def _add_bench_accuracy(subparsers: Subparsers) -> None:
@@ -394,7 +401,7 @@ def _add_draw(subparsers: Subparsers) -> None:
                     "the drawing app: touch Start, draw, Save PNG (the paper's §4.3.2)")
     draw.add_argument("--out", type=Path, default=Path("drawing.png"), metavar="PNG",
                       help="where Save PNG writes the drawing (default: drawing.png)")
-    draw.add_argument("--calib", type=Path, metavar="FILE",
+    draw.add_argument("--calib", type=Path, metavar="DIR|FILE",
                       help="touch calibration from `hapticchat calibrate`: draw with the webcam")
     draw.add_argument("--camera", metavar="N",
                       help="touch camera (device index, video file or `synthetic`) with --calib")
@@ -418,8 +425,9 @@ def _add_call(subparsers: Subparsers) -> None:
     parser.add_argument("--token", help="room token from `hapticchat signal token ROOM`")
     parser.add_argument("--touch-camera", metavar="N",
                         help="the touch webcam (index or video file); needs --calib and --ui")
-    parser.add_argument("--calib", type=Path, metavar="FILE",
-                        help="the touch camera's calibration (from `hapticchat calibrate`)")
+    parser.add_argument("--calib", type=Path, metavar="DIR|FILE",
+                        help="the touch camera's calibration (from `hapticchat calibrate`: a "
+                        "folder for the best tracker, a YAML file for the paper's)")
     parser.add_argument("--chat-camera", default="0", metavar="N",
                         help="the chat webcam: index, video file, frame folder, or demo")
     parser.add_argument("--jacket", metavar="URL|emulator|simavr|none",

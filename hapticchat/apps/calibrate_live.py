@@ -1,11 +1,13 @@
-"""`hapticchat calibrate --camera N|synthetic`: the paper's §3.2 calibration as a guided flow.
+"""`hapticchat calibrate --camera N|synthetic`: the touch calibration as a guided flow.
 
-Full screen -> the triangle pattern -> capture -> the detected bottom border shown on the camera
-preview -> dot 1 -> a steady finger (N frames) -> capture -> dot 2 -> capture -> the calibration
-(eqs. 5, 7, 11-14 in `hapticchat.touch`) -> verification: five dots, each touched, the located
-point's error in mm shown (the paper's Fig. 12 procedure) -> save. With `--camera synthetic` the
-renderer is the touch camera and a scripted finger touches each displayed dot, so the whole flow
-runs (and is tested) without a webcam.
+Method paper (the paper's §3.2): full screen -> the triangle pattern -> capture -> the detected
+bottom border shown on the camera preview -> dot 1 -> a steady finger (N frames) -> capture ->
+dot 2 -> capture -> the calibration (eqs. 5, 7, 11-14 in `hapticchat.touch`) -> verification:
+five dots, each touched, the located point's error in mm shown (the paper's Fig. 12 procedure)
+-> save the YAML file. Method best has its own flow (`hapticchat.apps.calibrate_best_live`) and
+shares the verification (`verify_dots`). With `--camera synthetic` the renderer is the touch
+camera and a scripted finger touches each displayed dot, so the whole flow runs (and is tested)
+without a webcam.
 """
 
 from __future__ import annotations
@@ -21,12 +23,15 @@ from pathlib import Path
 
 import numpy as np
 
+from hapticchat.apps.calibration_store import check_best_out, save_calibration
 from hapticchat.apps.guided import Button, GuidedFlow, Observe
 from hapticchat.apps.touch_camera import open_touch_camera, shown_listener
-from hapticchat.apps.tracking import save_calibration, tracker_settings
+from hapticchat.apps.tracking import tracker_settings
 from hapticchat.errors import CalibrationError
 from hapticchat.settings import Config, ScreenSettings, TrackerSettings
 from hapticchat.sources import CapturedFrame, FrameSource
+from hapticchat.touch.best.calibration import BestCalibration
+from hapticchat.touch.best.setup import AnyTracker
 from hapticchat.touch.border import Border
 from hapticchat.touch.calibration import Calibration, ReferenceCapture, calibrate
 from hapticchat.touch.finger import find_finger
@@ -39,7 +44,8 @@ from hapticchat.ui.screens import (
 )
 from hapticchat.ui.server import UIServer
 
-__all__ = ["LiveCalibration", "VerificationResult", "run_calibrate_live"]
+__all__ = ["LiveCalibration", "VerificationResult", "fingertip", "run_calibrate_live",
+           "verify_dots"]
 
 _log = logging.getLogger(__name__)
 STEPS = ("start", "triangle", "border", "ref1", "ref2", "verify1", "verify2", "verify3",
@@ -119,12 +125,7 @@ class LiveCalibration(GuidedFlow):
         return border, capture
 
     def _finger(self, border: Border) -> Observe:
-        def observe(frame: CapturedFrame) -> tuple[float, float] | None:
-            finger = find_finger(frame.image, border.v_px, self.settings)
-            if finger is None or finger.length_px <= 0:
-                return None
-            return finger.tip_u_px, finger.tip_v_px
-        return observe
+        return fingertip(border.v_px, self.settings)
 
     async def _references(self, border: Border) -> list[ReferenceCapture]:
         captures: list[ReferenceCapture] = []
@@ -134,52 +135,75 @@ class LiveCalibration(GuidedFlow):
             rested = None
             while rested is None:
                 rested = await self.rest_on_dot(self._finger(border),
-                                                on_wait=self._waiting(name, point, k))
+                                                on_wait=self.waiting(name))
             frame, _ = rested
             captures.append(ReferenceCapture(frame.image, point.x_px, point.y_px))
         return captures
 
     async def _verify(self, tracker: TouchTracker) -> list[VerificationResult]:
-        results = []
-        mm_x, mm_y = self.screen.mm_per_px_x, self.screen.mm_per_px_y
-        tolerance_px = 3.0 / min(mm_x, mm_y)  # the tip wobbles by a few camera pixels
-
-        def observe(frame: CapturedFrame) -> tuple[float, float] | None:
-            touch = tracker.process(frame.image, frame.t_ms)
-            return None if touch is None else (touch.x_px, touch.y_px)
-
-        for k, point in enumerate(verification_points(self.screen)):
-            name = f"verify{k + 1}"
-            await self._dot(name, point, f"Verification dot {k + 1} of 5")
-            rested = await self.rest_on_dot(observe, tolerance_px=tolerance_px, space="screen",
-                                            timeout_s=self.dot_timeout_s,
-                                            on_wait=self._waiting(name, point, k))
-            found = None if rested is None else rested[1]
-            results.append(VerificationResult(
-                point.x_px * mm_x, point.y_px * mm_y,
-                None if found is None else found[0] * mm_x,
-                None if found is None else found[1] * mm_y))
-            _log.info("verification dot %d: error %s mm", k + 1, results[-1].error_mm)
-        return results
+        return await verify_dots(self, tracker, timeout_s=self.dot_timeout_s)
 
     async def _dot(self, name: str, point: ScreenPoint, title: str) -> None:
         self.step(name, title, "Touch the red dot and hold still.", panel=False,
                   hint=f"{title}: touch the red dot")
         await self.show(dot_screen(self.screen, point), point)
 
-    def _waiting(self, name: str, point: ScreenPoint, k: int) -> Callable[[str], None]:
-        def say(status: str) -> None:
-            title = self._last_step.get("title", "")
-            self.step(name, title, status, panel=False, hint=f"{title}: {status.lower()}")
-        return say
+
+def fingertip(border_v_px: float, settings: TrackerSettings) -> Observe:
+    """The paper's fingertip below the border (camera pixels): what a resting finger is."""
+    def observe(frame: CapturedFrame) -> tuple[float, float] | None:
+        finger = find_finger(frame.image, border_v_px, settings)
+        if finger is None or finger.length_px <= 0:
+            return None
+        return finger.tip_u_px, finger.tip_v_px
+    return observe
+
+
+async def verify_dots(flow: GuidedFlow, tracker: AnyTracker, *, timeout_s: float,
+                      displayed: bool = False) -> list[VerificationResult]:
+    """Five dots, each touched; where `tracker` puts the resting finger vs. the dot (mm).
+
+    With `displayed` the tracker is told what the screen shows (the dot screen), as the best
+    tracker is in a call; the paper's method does not use it."""
+    results = []
+    screen = flow.screen
+    mm_x, mm_y = screen.mm_per_px_x, screen.mm_per_px_y
+    tolerance_px = 3.0 / min(mm_x, mm_y)  # the tip wobbles by a few camera pixels
+
+    def observe(frame: CapturedFrame) -> tuple[float, float] | None:
+        touch = tracker.process(frame.image, frame.t_ms,
+                                flow.display.image if displayed else None)
+        return None if touch is None else (touch.x_px, touch.y_px)
+
+    for k, point in enumerate(verification_points(screen)):
+        name, title = f"verify{k + 1}", f"Verification dot {k + 1} of 5"
+        flow.step(name, title, "Touch the red dot and hold still.", panel=False,
+                  hint=f"{title}: touch the red dot")
+        await flow.show(dot_screen(screen, point), point)
+        rested = await flow.rest_on_dot(observe, tolerance_px=tolerance_px, space="screen",
+                                        timeout_s=timeout_s, on_wait=flow.waiting(name))
+        found = None if rested is None else rested[1]
+        results.append(VerificationResult(
+            point.x_px * mm_x, point.y_px * mm_y,
+            None if found is None else found[0] * mm_x,
+            None if found is None else found[1] * mm_y))
+        _log.info("verification dot %d: error %s mm", k + 1, results[-1].error_mm)
+    return results
 
 
 async def _serve(config: Config, camera: FrameSource, out: Path,
-                 ready: Callable[[str], None] | None = None) -> Calibration | None:
-    flow: LiveCalibration
+                 ready: Callable[[str], None] | None = None, *,
+                 method: str | None = None) -> Calibration | BestCalibration | None:
+    from hapticchat.apps.calibrate_best_live import BestLiveCalibration
+
+    flow: LiveCalibration | BestLiveCalibration
     server = UIServer(config.ui, on_control=lambda e: flow.on_control(e), page="calibrate.html",
                       jpeg_quality=95)
-    flow = LiveCalibration(server, camera, config.screen, tracker_settings(config), out=out)
+    settings = tracker_settings(config, method=method)
+    if settings.method == "best":
+        flow = BestLiveCalibration(server, camera, config.screen, settings, out=out)
+    else:
+        flow = LiveCalibration(server, camera, config.screen, settings, out=out)
     listener = shown_listener(camera)
     if listener is not None:
         flow.display.listeners.append(listener)
@@ -195,7 +219,10 @@ async def _serve(config: Config, camera: FrameSource, out: Path,
         camera.close()
 
 
-def run_calibrate_live(config: Config, *, camera: str, out: Path) -> int:
+def run_calibrate_live(config: Config, *, camera: str, out: Path,
+                       method: str | None = None) -> int:
+    if tracker_settings(config, method=method).method == "best":
+        check_best_out(out)  # before the user touches a single dot
     source = open_touch_camera(config, camera)
-    calibration = asyncio.run(_serve(config, source, out))
+    calibration = asyncio.run(_serve(config, source, out, method=method))
     return 0 if calibration is not None else 1

@@ -6,7 +6,10 @@ the touch camera off the event loop, streams a small preview of it with the dete
 waits for the page's buttons, and waits for a finger to rest on a dot: first the finger must
 leave the previous dot (a frame without it, or seen far from where it last rested), so the
 previous touch is never reused; then the observation must be steady for N frames
-(`Steadiness`). Frames taken before the page drew the new screen are discarded.
+(`Steadiness`). Frames taken before the page drew the new screen are discarded. The best
+tracker's captures are shared by `calibrate` and `record`: the plain screens
+(`capture_screens`) and the reference dots, each with the screen it showed
+(`capture_references`).
 """
 
 from __future__ import annotations
@@ -24,15 +27,22 @@ import cv2
 import numpy as np
 
 from hapticchat import clock
+from hapticchat.apps.calibration_store import BEST_PATTERNS, ReferenceTouch, ScreenCapture
 from hapticchat.errors import CalibrationError, CameraError
 from hapticchat.settings import ScreenSettings
+from hapticchat.sim.backgrounds import load_background
 from hapticchat.sources import CapturedFrame, FrameSource
 from hapticchat.touch.border import Border, detect_border
 from hapticchat.ui.screens import ScreenPoint, Steadiness, dot_screen, triangle_pattern
 from hapticchat.ui.server import ControlEvent, UIServer
 from hapticchat.ui.view import ViewFrame
 
-__all__ = ["Button", "GuidedFlow", "Observe", "ScreenDisplay", "ShownListener"]
+__all__ = ["PLAIN_SCREENS", "Button", "GuidedFlow", "Observe", "ScreenDisplay", "ShownListener"]
+
+# The screens the best tracker calibrates on besides the triangle, in the order shown: the
+# white-minus-black step is its border line, black its empty band, red, green and blue its
+# screen model (the colours of `hapticchat.sim.backgrounds`, as the rendered touchsets).
+PLAIN_SCREENS = BEST_PATTERNS[1:]
 
 ShownListener = Callable[[np.ndarray, ScreenPoint | None], None]
 Observe = Callable[[CapturedFrame], tuple[float, float] | None]
@@ -150,10 +160,12 @@ class GuidedFlow:
             self.server.publish("preview", {"jpeg": base64.b64encode(jpeg.tobytes()).decode(),
                                             "caption": caption})
 
-    async def capture_border(self, hint: str) -> tuple[Border, np.ndarray, np.ndarray]:
+    async def capture_border(self, hint: str, *, then: str = ""
+                             ) -> tuple[Border, np.ndarray, np.ndarray]:
         """Show the triangle, find the bottom border, let the user confirm or retry.
 
-        Returns the border, the displayed pattern and the camera's capture of it.
+        `then` is added to the confirmation card: what comes after Continue. Returns the
+        border, the displayed pattern and the camera's capture of it.
         """
         while True:
             self.border_v_px = None
@@ -174,11 +186,102 @@ class GuidedFlow:
             self.preview(await self.frame(), force=True)
             self.step("border", "Is the yellow line on the screen's bottom edge?",
                       f"The bottom border was found at camera row {border.v_px:.1f} (roll "
-                      f"{border.roll_deg:.1f}°). If the line is off, move the camera and retry.",
+                      f"{border.roll_deg:.1f}°). If the line is off, move the camera and retry."
+                      + (f" {then}" if then else ""),
                       show_preview=True, buttons=[Button("retry", "Retry"),
                                                   Button("continue", "Continue", primary=True)])
             if await self.button("retry", "continue") == "continue":
                 return border, pattern, capture
+
+    async def capture_screens(self, *, frames: int = 4) -> list[ScreenCapture]:
+        """Show each plain screen full-screen (no card, no hint) and capture it, no finger.
+
+        Each capture is the mean of `frames` frames: the black one is what every later frame's
+        border band is compared with, so its sensor noise would add to every comparison."""
+        captures = []
+        for name in PLAIN_SCREENS:
+            self.step("screens", f"Capturing the {name} screen", "", panel=False)
+            shown = load_background(name, self.screen)
+            await self.show(shown)
+            images = [(await self.frame()).image for _ in range(frames)]
+            mean = np.stack(images).astype(np.float32).mean(axis=0)
+            captures.append(ScreenCapture(name, shown, np.round(mean).astype(np.uint8)))
+        return captures
+
+    async def capture_references(self, points: Sequence[ScreenPoint], observe: Observe, *,
+                                 required: int, timeout_s: float) -> list[ReferenceTouch]:
+        """A reference touch on each dot, with the screen shown during its capture.
+
+        The first `required` dots wait for the finger as long as it takes (the paper's two);
+        a later one is left out after `timeout_s` (a dot the camera cannot see or the user
+        cannot reach: the best tracker fits its map to the others). Once the finger rests, the
+        dot is taken away and the finger captured again on the plain black screen
+        (`capture_without_dot`)."""
+        touches = []
+        for k, point in enumerate(points):
+            name, title = f"ref{k + 1}", f"Reference {k + 1} of {len(points)}"
+            self.step(name, title, "Touch the red dot and hold still.", panel=False,
+                      hint=f"{title}: touch the red dot")
+            shown = dot_screen(self.screen, point)
+            await self.show(shown, point)
+            rested = None
+            while rested is None:
+                rested = await self.rest_on_dot(
+                    observe, timeout_s=None if k < required else timeout_s,
+                    on_wait=self.waiting(name))
+                if rested is None and k >= required:
+                    break
+            if rested is None:
+                continue
+            image = rested[0].image
+            self.step(name, title, "Keep still…", panel=False, hint=f"{title}: keep still")
+            plain = await self.capture_without_dot(observe, point, rested[1])
+            if plain is not None:
+                image, shown = plain
+            touches.append(ReferenceTouch(point.x_px, point.y_px, image, shown))
+        return touches
+
+    async def capture_without_dot(self, observe: Observe, point: ScreenPoint,
+                                  tip: tuple[float, float], *,
+                                  background: np.ndarray | None = None, near_px: float = 12.0,
+                                  ) -> tuple[np.ndarray, np.ndarray] | None:
+        """The resting finger on the screen without its dot (black, or `background`):
+        (capture, that screen).
+
+        The dot's bright ring lights the fingertip and its mirror image in the glass, which
+        moves where the tip is seen: on the synthetic camera, references captured on their dot
+        screens put touches on plain content ~4 mm off (median) where the same references on
+        black put them ~0.4 mm off; touches in use have no dot under them. The capture is
+        the mean of N frames in a row whose tip is within `near_px` of where the finger rested
+        (not the resting rule's 4 px: without the ring the tip's lowest row is darker and more
+        ragged, so the observed tip shifts and wobbles by several pixels although the finger
+        stays). None when the finger lifts or moves meanwhile (the caller keeps the capture
+        with the dot)."""
+        blank = dot_screen(self.screen, None, background=background)
+        await self.show(blank, point)   # the same dot: the user keeps resting on it
+        recent: deque[np.ndarray] = deque(maxlen=self.steady_frames)
+        absent = 0
+        for _ in range(4 * self.steady_frames):   # a few tremors' worth, then give up
+            frame = await self.frame()
+            seen = observe(frame)
+            absent = absent + 1 if seen is None else 0
+            if absent >= 2:
+                return None   # lifted: the dot went away, so the user thought it was done
+            if seen is None or math.dist(seen, tip) > near_px:
+                recent.clear()
+                continue
+            recent.append(frame.image)
+            if len(recent) == self.steady_frames:
+                mean = np.stack(list(recent)).astype(np.float32).mean(axis=0)
+                return np.round(mean).astype(np.uint8), blank
+        return None
+
+    def waiting(self, name: str) -> Callable[[str], None]:
+        """An `on_wait` that shows the status as the step's hint (the card stays hidden)."""
+        def say(status: str) -> None:
+            title = self._last_step.get("title", "")
+            self.step(name, title, status, panel=False, hint=f"{title}: {status.lower()}")
+        return say
 
     async def rest_on_dot(self, observe: Observe, *, tolerance_px: float = 4.0,
                           space: str = "camera", timeout_s: float | None = None,

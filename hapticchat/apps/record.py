@@ -1,10 +1,15 @@
 """`hapticchat record --out DIR`: record a touchset from a real webcam (the paper's evaluation).
 
-The page shows the triangle pattern (captured for the border), the paper's two reference dots,
-then test dots on each chosen background (black, or image files such as chat screenshots); for
-each dot the user rests a finger on it and `frames_per_dot` frames are recorded with the dot as
-the truth, plus one empty frame per background. Everything is written with `TouchsetWriter`, so
-`hapticchat bench accuracy DIR` scores the user's own hardware with the paper's Table 1 rules.
+The page shows the triangle pattern (captured for the border), the plain white, black, red,
+green and blue screens (captured without a finger, for the best tracker), nine reference dots
+(the paper's two first), then test dots on each chosen background (black, or image files such
+as chat screenshots); for each dot the user rests a finger on it, the dot goes away and
+`frames_per_dot` frames are recorded with the dot as the truth (`GuidedFlow.capture_without_dot`:
+the screen then shows exactly the background), plus one empty frame per background, which is
+also that background's pattern (what the screen showed during its frames). Everything is
+written with `TouchsetWriter`, so `hapticchat bench accuracy DIR` scores the user's own hardware
+with the paper's Table 1 rules, with either method (`--method paper` uses the triangle and the
+first two references).
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from hapticchat.apps.calibration_store import BEST_PATTERNS, write_reference
 from hapticchat.apps.guided import Button, GuidedFlow
 from hapticchat.apps.tracking import tracker_settings
 from hapticchat.errors import CameraError, TouchsetError
@@ -26,7 +32,7 @@ from hapticchat.settings import Config, ScreenSettings, TrackerSettings
 from hapticchat.sim.touchset import CameraSize, TouchPoint, TouchsetWriter
 from hapticchat.sources import CapturedFrame, FrameSource
 from hapticchat.touch.finger import find_finger
-from hapticchat.ui.screens import ScreenPoint, dot_screen, reference_points
+from hapticchat.ui.screens import ScreenPoint, best_reference_points, dot_screen
 from hapticchat.ui.server import UIServer
 
 __all__ = ["Background", "TouchsetRecording", "dot_grid", "load_backgrounds", "run_record"]
@@ -50,7 +56,13 @@ def load_backgrounds(specs: Sequence[str]) -> list[Background]:
         image = cv2.imread(spec, cv2.IMREAD_COLOR) if Path(spec).is_file() else None
         if image is None:
             raise CameraError(f"{spec}: cannot read the background image (give a PNG or JPEG)")
-        backgrounds.append(Background(Path(spec).stem, image))
+        name = Path(spec).stem
+        # A background is also a pattern named after it: it must not take a calibration
+        # screen's name (or a reference's, ref_<k>), or the touchset would say it showed that.
+        if name in BEST_PATTERNS or name.startswith("ref_"):
+            raise CameraError(f"{spec}: a background named {name!r} would be taken for the "
+                              "calibration screen of that name; rename the file")
+        backgrounds.append(Background(name, image))
     return backgrounds
 
 
@@ -80,7 +92,9 @@ class TouchsetRecording(GuidedFlow):
                  limit: int | None = None, steady_frames: int = 6,
                  dot_timeout_s: float = 30.0) -> None:
         self.points = dot_grid(screen, grid_mm)[:limit]
-        steps = ["start", "triangle", "border", "ref1", "ref2",
+        self.references = best_reference_points(screen)
+        steps = ["start", "triangle", "border", "screens",
+                 *[f"ref{k + 1}" for k in range(len(self.references))],
                  *[f"bg{k}" for k in range(len(backgrounds))], "done"]
         super().__init__(server, camera, screen, steps=steps, steady_frames=steady_frames)
         self.settings = settings
@@ -104,15 +118,15 @@ class TouchsetRecording(GuidedFlow):
                                 camera=CameraSize(width_px, height_px),
                                 source={"kind": "recorded", "generator": "hapticchat record"})
         border_v = await self._triangle(writer)
+        screens = await self.capture_screens()
+        for plain in screens:
+            writer.add_pattern(plain.name, plain.displayed, plain.captured)
         observe = self._finger(border_v)
-        for k, point in enumerate(reference_points(self.screen)):
-            self.step(f"ref{k + 1}", f"Reference {k + 1} of 2", "Touch the dot and hold still.",
-                      panel=False, hint=f"Reference {k + 1} of 2: touch the red dot")
-            await self.show(dot_screen(self.screen, point), point)
-            rested = None
-            while rested is None:
-                rested = await self.rest_on_dot(observe, on_wait=self._say(f"ref{k + 1}"))
-            writer.add_reference(point.x_px, point.y_px, rested[0].image)
+        # The paper's two are needed by either method; a later one out of reach is left out
+        # (the best tracker needs 4 of them).
+        for ref in await self.capture_references(self.references, observe, required=2,
+                                                 timeout_s=self.dot_timeout_s):
+            write_reference(writer, ref, screens)
         for b, background in enumerate(self.backgrounds):
             await self._background(writer, b, background, observe)
         path = writer.close()
@@ -137,7 +151,9 @@ class TouchsetRecording(GuidedFlow):
         return observe
 
     async def _triangle(self, writer: TouchsetWriter) -> float:
-        border, pattern, capture = await self.capture_border("")
+        border, pattern, capture = await self.capture_border(
+            "", then="Next the screen turns white, black, red, green and blue: keep your hands "
+                     "away until the first dot appears.")
         writer.add_pattern("triangle", pattern, capture)
         return border.v_px
 
@@ -147,12 +163,17 @@ class TouchsetRecording(GuidedFlow):
         name = f"bg{b}"
         self.step(name, f"Background {background.name}", "Keep your hand away from the screen.",
                   panel=False, hint=f"{background.name}: keep your hand away")
-        await self.show(dot_screen(self.screen, None, background=background.image))
+        shown = dot_screen(self.screen, None, background=background.image)
+        await self.show(shown)
         # The truth of this frame is "no touch" because the user was asked to keep away, not
         # because the tracker says so (judging the tracker is what the touchset is for).
         for _ in range(3):
             frame = await self.frame()
         writer.add_frame(frame.image, None, group=group)
+        if background.name != "black":   # black is already a pattern, the calibration screen
+            # Named like the frames' background group: what the screen showed during them
+            # (`Touchset.displayed_name`), for the best tracker's silhouette path.
+            writer.add_pattern(background.name, shown, frame.image)
         for k, point in enumerate(self.points):
             title = f"{background.name}: dot {k + 1} of {len(self.points)}"
             self.step(name, title, "Touch the dot and hold still.", panel=False, hint=title,
@@ -163,13 +184,19 @@ class TouchsetRecording(GuidedFlow):
             if rested is None:
                 self.skipped += 1
                 continue
-            frame = rested[0]
+            # The frames are taken with the dot gone, so the screen shows exactly the
+            # background pattern (what the best tracker is told) and no bright ring under the
+            # finger, as in a call; if the finger moved when the dot went, the frame with it.
+            plain = await self.capture_without_dot(observe, point, rested[1],
+                                                   background=background.image)
+            image = rested[0].image if plain is None else plain[0]
             for n in range(self.frames_per_dot):
                 if n:
                     frame = await self.frame()
                     if observe(frame) is None:
                         break
-                writer.add_frame(frame.image, TouchPoint(point.x_px, point.y_px), group=group)
+                    image = frame.image
+                writer.add_frame(image, TouchPoint(point.x_px, point.y_px), group=group)
                 self.recorded += 1
             print(f"\rrecorded {self.recorded} frames", end="", file=sys.stderr, flush=True)
         print(file=sys.stderr)

@@ -3,8 +3,8 @@
 `synthetic` is the renderer's `SyntheticTouchCamera` (`hapticchat.sim.source`) driven by a
 scripted user: it renders whatever the calibration page currently displays (it listens to the
 flow's `ScreenDisplay`) and a finger that lifts when a new dot appears and then rests on it,
-with a little tremor. That makes the live calibration and recording flows runnable, and testable,
-without a webcam.
+with a little tremor (a new screen for the same dot leaves the finger where it is). That makes
+the live calibration and recording flows runnable, and testable, without a webcam.
 """
 
 from __future__ import annotations
@@ -47,7 +47,8 @@ class DotFollowingCamera:
         """The display changed (a `ScreenDisplay` listener)."""
         with self._lock:
             self.camera.set_displayed(image)
-            self._dot, self._since = dot, 0
+            if dot != self._dot:   # the same dot on a new screen: the finger stays
+                self._dot, self._since = dot, 0
 
     def read(self) -> CapturedFrame | None:
         from hapticchat.sim.scene import Finger
