@@ -4,8 +4,10 @@ Composition only: the chat camera (`--chat-camera`: index, video file, frame fol
 becomes the outgoing video; the remote video feeds body regions off the event loop; incoming
 touches pass the wearer's policy (in `ask` mode consent is asked in the call view with `--ui`,
 else on this terminal) and drive the jacket from `--jacket`. Touches of our own come from the
-call view (`--ui`): the page's mouse or touch screen, and with `--touch-camera N --calib FILE`
-the webcam tracker, whose screen pixels land on the full-screen view exactly as a click would.
+call view (`--ui`): the page's mouse or touch screen, and with `--touch-camera N --calib PATH`
+the webcam tracker of the calibration's method (a folder: best, told the remote video as the
+view shows it; a YAML file: the paper's), whose screen pixels land on the full-screen view
+exactly as a click would.
 Status lines go to stderr every few seconds; Ctrl-C hangs up.
 """
 
@@ -36,6 +38,7 @@ if TYPE_CHECKING:
     from hapticchat.apps.call_view import CallView
     from hapticchat.apps.camera_touch import CameraTouches
     from hapticchat.ui.server import UIServer
+    from hapticchat.ui.view import LatestFrame
 
 __all__ = ["CallOptions", "run_call"]
 
@@ -92,7 +95,7 @@ class _HapticPrinter:
 
 async def _run(config: Config, options: CallOptions) -> None:
     if options.touch_camera is not None and (options.calib is None or not options.ui):
-        raise CallError("--touch-camera needs --calib FILE (from `hapticchat calibrate`) and "
+        raise CallError("--touch-camera needs --calib PATH (from `hapticchat calibrate`) and "
                         "--ui (the call view is the screen your finger touches)")
     if options.loopback:
         restrict_ice_to_loopback()
@@ -127,10 +130,10 @@ async def _run(config: Config, options: CallOptions) -> None:
         _status(f"call view at {view.server.url}")
     camera = None
     if options.touch_camera is not None and options.calib is not None and view is not None:
-        camera = _camera_touches(config, options.touch_camera, options.calib, view.server)
+        camera, method = _camera_touches(config, options.touch_camera, options.calib,
+                                         view.server, view.frames)
         camera.start()
-        _status(f"touch camera {options.touch_camera}: touches from the tracker "
-                f"({config.tracker.method})")
+        _status(f"touch camera {options.touch_camera}: touches from the tracker ({method})")
     try:
         was_connected = False
         while not task.done():
@@ -167,19 +170,34 @@ async def _run(config: Config, options: CallOptions) -> None:
         await wearer.close()
 
 
-def _camera_touches(config: Config, spec: str, calib: Path, server: UIServer) -> CameraTouches:
-    """Webcam -> tracker -> touch events on the call view (and its bumped-camera warning)."""
-    from hapticchat.apps.camera_touch import CameraTouches, border_warning, ui_touch_sink
-    from hapticchat.apps.touch_camera import open_touch_camera
-    from hapticchat.apps.tracking import load_calibration, tracker_settings
-    from hapticchat.touch.tracker import TouchTracker
+def _camera_touches(config: Config, spec: str, calib: Path, server: UIServer,
+                    shown: LatestFrame | None) -> tuple[CameraTouches, str]:
+    """Webcam -> tracker -> touch events on the call view (and its bumped-camera warning);
+    also the method that runs (the calibration's: a folder is best, a YAML file paper).
 
-    calibration = load_calibration(calib)
-    # A calibration file holds the paper method's model (the best tracker has no file yet).
-    tracker = TouchTracker(calibration, tracker_settings(config, method="paper"))
-    return CameraTouches(open_touch_camera(config, spec), tracker,
-                         ui_touch_sink(server, config.screen),
-                         on_frame=border_warning(server, calibration.border_v_px))
+    `shown` is the view's frames: the best tracker is told each camera frame what the screen
+    shows (the latest remote frame, letterboxed as the page draws it)."""
+    from hapticchat.apps.calibration_store import load_tracker
+    from hapticchat.apps.camera_touch import (
+        CameraTouches,
+        ViewOnScreen,
+        border_warning,
+        ui_touch_sink,
+    )
+    from hapticchat.apps.touch_camera import open_touch_camera
+
+    loaded = load_tracker(calib, config.tracker)
+    note = loaded.note(config.tracker.method)
+    if note is not None:
+        _status(note)
+    displayed = None
+    if shown is not None and loaded.method == "best":
+        displayed = ViewOnScreen(shown, config.screen)
+    touches = CameraTouches(open_touch_camera(config, spec), loaded.tracker,
+                            ui_touch_sink(server, config.screen),
+                            on_frame=border_warning(server, loaded.border_v_px),
+                            displayed=displayed)
+    return touches, loaded.method
 
 
 def run_call(config: Config, options: CallOptions) -> int:

@@ -2,11 +2,14 @@
 down/move/up events to the event loop.
 
 `CameraTouches` owns the loop of reading frames from a `FrameSource` (blocking, so it runs in a
-thread), calling a locator (the `TouchTracker`: image, t_ms -> a touch with `x_px`, `y_px` in
-screen pixels, or None), turning the per-frame results into `TouchEvent`s with the
-`TouchStateMachine`, and handing each event to a sink on the asyncio loop. `ui_touch_sink`
-makes that sink feed `UIServer.submit_touch`, so webcam touches take the same path as the
-page's mouse (the physical screen is the view: the page is full-screen on it).
+thread), calling a locator (either tracker: image, t_ms, what the screen displayed -> a touch
+with `x_px`, `y_px` in screen pixels, or None), turning the per-frame results into
+`TouchEvent`s with the `TouchStateMachine`, and handing each event to a sink on the asyncio
+loop. What the screen displayed comes from an optional provider asked once per camera frame:
+`ViewOnScreen` gives the call view's latest remote frame letterboxed as the page draws it (the
+best tracker then finds fingers by their silhouette against it). `ui_touch_sink` makes the sink
+feed `UIServer.submit_touch`, so webcam touches take the same path as the page's mouse (the
+physical screen is the view: the page is full-screen on it).
 """
 
 from __future__ import annotations
@@ -24,21 +27,51 @@ from hapticchat.settings import ScreenSettings
 from hapticchat.sources import CapturedFrame, FrameSource
 from hapticchat.touch.border_watch import BorderWatch
 from hapticchat.touch.events import TouchEvent, TouchSample, TouchStateMachine
+from hapticchat.ui.letterbox import letterboxed
 from hapticchat.ui.server import UIServer
+from hapticchat.ui.view import LatestFrame
 
-__all__ = ["CameraTouches", "Locator", "border_warning", "ui_touch_sink"]
+__all__ = ["CameraTouches", "Displayed", "Locator", "ViewOnScreen", "border_warning",
+           "ui_touch_sink"]
 
 _log = logging.getLogger(__name__)
 
 
 class Locator(Protocol):
-    def process(self, image: np.ndarray, t_ms: float) -> Any | None:
+    def process(self, image: np.ndarray, t_ms: float,
+                displayed: np.ndarray | None = None) -> Any | None:
         """A touch with `x_px`, `y_px` (screen pixels), or None."""
         ...
 
 
 EventSink = Callable[[TouchEvent], None]
 FrameHook = Callable[[CapturedFrame], None]
+Displayed = Callable[[], np.ndarray | None]   # what the screen shows now, if known
+
+
+class ViewOnScreen:
+    """What a full-screen view shows: its latest frame letterboxed onto the screen.
+
+    The page draws the remote video exactly so (`hapticchat.ui.letterbox.fit`); its overlay
+    outlines, the touched box's number and the status bar are not in this image. The same array
+    is returned until a new frame is put, so the best tracker prepares each frame once. Called
+    on the camera thread; `LatestFrame.latest` is a single read of a deque's last item."""
+
+    def __init__(self, frames: LatestFrame, screen: ScreenSettings) -> None:
+        self._frames = frames
+        self._screen = screen
+        self._seq = -1
+        self._image: np.ndarray | None = None
+
+    def __call__(self) -> np.ndarray | None:
+        latest = self._frames.latest
+        if latest is None:
+            return None
+        seq, frame = latest
+        if seq != self._seq:
+            self._image = letterboxed(frame.image, self._screen)
+            self._seq = seq
+        return self._image
 
 
 def ui_touch_sink(server: UIServer, screen: ScreenSettings) -> EventSink:
@@ -90,9 +123,10 @@ class CameraTouches:
 
     def __init__(self, source: FrameSource, locator: Locator, sink: EventSink, *,
                  machine: TouchStateMachine | None = None,
-                 on_frame: FrameHook | None = None) -> None:
+                 on_frame: FrameHook | None = None, displayed: Displayed | None = None) -> None:
         self._source = source
         self._locator = locator
+        self._displayed = displayed
         self._sink = sink
         self._machine = machine or TouchStateMachine()
         self._on_frame = on_frame
@@ -129,7 +163,8 @@ class CameraTouches:
                 self.frames += 1
                 if self._on_frame is not None:
                     self._on_frame(frame)
-                touch = self._locator.process(frame.image, frame.t_ms)
+                shown = None if self._displayed is None else self._displayed()
+                touch = self._locator.process(frame.image, frame.t_ms, shown)
                 samples = [] if touch is None else [TouchSample(touch.x_px, touch.y_px)]
                 self._emit(self._machine.update(samples, frame.t_ms))
         except Exception as exc:  # reported by the app; the thread must not die silently

@@ -14,12 +14,11 @@ from pathlib import Path
 
 import cv2
 
+from hapticchat.apps.calibration_store import load_tracker
 from hapticchat.apps.camera_touch import CameraTouches, ui_touch_sink
 from hapticchat.apps.touch_camera import open_touch_camera
-from hapticchat.apps.tracking import load_calibration, tracker_settings
 from hapticchat.errors import UIError
 from hapticchat.settings import Config, UISettings
-from hapticchat.touch.tracker import TouchTracker
 from hapticchat.ui.drawing import Drawing
 from hapticchat.ui.server import ControlEvent, UIServer
 from hapticchat.ui.view import ScreenTouch
@@ -101,14 +100,19 @@ def run_draw(config: Config, *, out: Path, calib: Path | None = None,
              camera: str | None = None, duration_s: float | None = None) -> int:
     """Serve the drawing page until interrupted (or for `duration_s`); 0 on a clean exit."""
     if (calib is None) != (camera is None):
-        raise UIError("draw: give both --calib FILE and --camera N for webcam touches, or neither")
+        raise UIError("draw: give both --calib DIR|FILE and --camera N for webcam touches, or "
+                      "neither")
     app = DrawApp(config.ui, out=out, width_px=config.screen.width_px,
                   height_px=config.screen.height_px)
     touches = None
     if calib is not None and camera is not None:
-        calibration = load_calibration(calib)
-        tracker = TouchTracker(calibration, tracker_settings(config))
-        touches = CameraTouches(open_touch_camera(config, camera), tracker,
+        # The page draws the board itself, so the best tracker is not told what is displayed
+        # and finds fingers by colour; the paper's method never needs it.
+        loaded = load_tracker(calib, config.tracker)
+        note = loaded.note(config.tracker.method)
+        if note is not None:
+            print(note, file=sys.stderr)
+        touches = CameraTouches(open_touch_camera(config, camera), loaded.tracker,
                                 ui_touch_sink(app.server, config.screen))
     asyncio.run(_serve(app, duration_s, touches))
     return 0

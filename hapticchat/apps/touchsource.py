@@ -24,10 +24,8 @@ import math
 from dataclasses import dataclass
 from typing import Protocol
 
-import cv2
 import numpy as np
 
-from hapticchat.apps.callparts import frame_to_screen
 from hapticchat.bench.accuracy import make_tracker
 from hapticchat.call.schema import Phase
 from hapticchat.settings import Config, ScreenSettings
@@ -37,6 +35,7 @@ from hapticchat.touch import ReferenceCapture, calibrate
 from hapticchat.touch.best.calibration import calibrate_best
 from hapticchat.touch.best.setup import AnyTracker
 from hapticchat.touch.best.tracker import BestTracker
+from hapticchat.ui.letterbox import letterboxed
 
 __all__ = [
     "DEMO_CAMERA_TEXT",
@@ -76,18 +75,6 @@ def demo_scene(screen: ScreenSettings) -> SceneSpec:
     camera = CameraModel.default_for(screen, width_px=640, height_px=360, hfov_deg=62.0,
                                      e_mm=80.0, z_mm=45.0)
     return SceneSpec.default_for(screen, camera=camera, ambient=0.8)
-
-
-def letterboxed(frame: np.ndarray, screen: ScreenSettings) -> np.ndarray:
-    """A's whole screen showing `frame` full-screen with black bars (as the call's UI does)."""
-    h, w = frame.shape[:2]
-    left, top = frame_to_screen(0.0, 0.0, screen, w, h)
-    right, bottom = frame_to_screen(1.0, 1.0, screen, w, h)
-    x0, y0 = round(left / screen.mm_per_px_x), round(top / screen.mm_per_px_y)
-    x1, y1 = round(right / screen.mm_per_px_x), round(bottom / screen.mm_per_px_y)
-    out = np.zeros((screen.height_px, screen.width_px, 3), np.uint8)
-    out[y0:y1, x0:x1] = cv2.resize(frame, (x1 - x0, y1 - y0), interpolation=cv2.INTER_LINEAR)
-    return out
 
 
 def _finger(x_mm: float, y_mm: float) -> Finger:

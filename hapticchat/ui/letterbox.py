@@ -5,16 +5,21 @@ touches come from the webcam) keeping its aspect ratio, and centred; the bars le
 part of the person. Touches arrive in view pixels (`x_px` right, `y_px` down from the view's
 top-left) and body regions live in normalised frame coordinates (`fx`, `fy` in [0, 1]), so this
 one small module converts between them. `static/letterbox.js` mirrors it line for line (the page
-draws the overlay with it) and a browser test checks that the two agree.
+draws the overlay with it) and a browser test checks that the two agree. `letterboxed` draws a
+frame onto the screen the same way: what the screen shows, for the best tracker and the demo.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from hapticchat.errors import UIError
+import cv2
+import numpy as np
 
-__all__ = ["FramePoint", "Letterbox", "fit"]
+from hapticchat.errors import UIError
+from hapticchat.settings import ScreenSettings
+
+__all__ = ["FramePoint", "Letterbox", "fit", "letterboxed"]
 
 
 @dataclass(frozen=True)
@@ -61,3 +66,14 @@ def fit(view_w_px: float, view_h_px: float, frame_w_px: float, frame_h_px: float
         (view_w_px - width_px) / 2.0, (view_h_px - height_px) / 2.0,
         width_px, height_px,
     )
+
+
+def letterboxed(frame: np.ndarray, screen: ScreenSettings) -> np.ndarray:
+    """The whole screen showing `frame` full-screen with black bars (as the call's page does)."""
+    h, w = frame.shape[:2]
+    box = fit(screen.width_px, screen.height_px, w, h)
+    x0, y0 = round(box.left_px), round(box.top_px)
+    x1, y1 = round(box.left_px + box.width_px), round(box.top_px + box.height_px)
+    out = np.zeros((screen.height_px, screen.width_px, 3), np.uint8)
+    out[y0:y1, x0:x1] = cv2.resize(frame, (x1 - x0, y1 - y0), interpolation=cv2.INTER_LINEAR)
+    return out
