@@ -44,8 +44,9 @@ touch_camera:
 
 # Finger segmentation and touch location (defaults are the paper's §3.3 values).
 tracker:
-  # "paper" is the paper's method exactly; "best" is the improved tracker.
-  method: paper
+  # "best" is the improved tracker (calibrated into a folder of captures); "paper" is the
+  # paper's method exactly (calibrated into a YAML file), kept for comparison.
+  method: best
   # A pixel is finger when its red channel is within this of the colour standard (paper: 50).
   red_threshold: 50
   # Green tolerance (paper: 70).

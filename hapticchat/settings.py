@@ -68,9 +68,12 @@ class TouchCameraSettings:
 
 @dataclass(frozen=True)
 class TrackerSettings:
-    """Finger segmentation and touch location (the paper's §3.3 thresholds as defaults)."""
+    """Finger segmentation and touch location (the paper's §3.3 thresholds as defaults).
 
-    method: Literal["paper", "best"] = "paper"
+    `method` defaults to the improved tracker (`best`); `paper` is the paper's method exactly,
+    kept for comparison. The thresholds below are the paper method's."""
+
+    method: Literal["paper", "best"] = "best"
     red_threshold: int = setting(50, lo=0, hi=255)
     green_threshold: int = setting(70, lo=0, hi=255)
     blue_threshold: int = setting(70, lo=0, hi=255)

@@ -76,7 +76,8 @@ def test_tracked_sensor_hits_each_scripted_box_within_15_mm(
 
 def test_demo_tracked_prints_error_per_stroke() -> None:
     result = _demo("--duration", "3")
-    assert "tracker (paper) on the rendered touch camera" in result.stderr, result.stderr
+    # The default method: the best tracker, told what A's screen shows.
+    assert "tracker (best) on the rendered touch camera" in result.stderr, result.stderr
     lines = result.stdout.strip().splitlines()
     stroke = re.compile(r"touch \d+\.\d,\d+\.\d mm \((\d+\.\d) mm from true\) -> box \d\d "
                         r"\([a-z ]+\) -> (motors \d+(,\d+)* on … off, \d+\.\d ms|no motor under "

@@ -18,6 +18,7 @@ from touch.scene import Pinhole, write_touchset
 
 ROOT = Path(__file__).resolve().parents[2]
 CAM = Pinhole()
+PAPER = TrackerSettings(method="paper")  # this numpy scene is the paper's: no white/black captures
 TOUCHES = [(640.0, 600.0), (400.0, 800.0), (900.0, 700.0), (560.0, 900.0), (700.0, 450.0)]
 
 
@@ -34,7 +35,7 @@ def touchset(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_calibration_recovers_the_pinhole_camera(touchset: Path) -> None:
-    calibration = calibrate_from_touchset(read_touchset(touchset), TrackerSettings())
+    calibration = calibrate_from_touchset(read_touchset(touchset), PAPER)
     assert abs(calibration.border_v_px - CAM.border_v) <= 1.0
     assert calibration.d_mm == pytest.approx(CAM.e_mm, abs=3.0)
     assert calibration.k_px_mm == pytest.approx(CAM.f_px * CAM.zc_mm, rel=0.05)
@@ -43,7 +44,7 @@ def test_calibration_recovers_the_pinhole_camera(touchset: Path) -> None:
 
 def test_tracker_locates_clean_touches_within_2mm(touchset: Path) -> None:
     ts = read_touchset(touchset)
-    tracker = make_tracker(calibrate_from_touchset(ts, TrackerSettings()), TrackerSettings())
+    tracker = make_tracker(calibrate_from_touchset(ts, PAPER), PAPER)
     for entry in ts.frames:
         touch = tracker.process(ts.load_image(entry.image), 0.0)
         if entry.touch is None:
@@ -57,13 +58,17 @@ def test_tracker_locates_clean_touches_within_2mm(touchset: Path) -> None:
 def test_calibrate_then_track_print_one_json_line_per_touch(touchset: Path,
                                                             tmp_path: Path) -> None:
     calib = tmp_path / "calib.yaml"
-    result = run("calibrate", "--touchset", str(touchset), "--out", str(calib))
+    result = run("calibrate", "--touchset", str(touchset), "--out", str(calib), "--method",
+                 "paper")
     assert result.returncode == 0, result.stderr
     assert "border row" in result.stdout
     assert yaml.safe_load(calib.read_text())["format"] == "hapticchat-calibration/1"
     assert load_calibration(calib).screen.width_mm == CAM.width_mm
     result = run("track", "--touchset", str(touchset), "--calib", str(calib))
     assert result.returncode == 0, result.stderr
+    # The calibration decides the method; the default is best, so that is said on stderr.
+    assert result.stderr.strip() == (f"{calib}: a calibration file (method paper): tracking "
+                                     "with method paper (tracker.method is best)")
     lines = [json.loads(line) for line in result.stdout.splitlines()]
     assert len(lines) == len(TOUCHES)
     for line, (x_px, y_px) in zip(lines, TOUCHES, strict=True):
@@ -74,7 +79,7 @@ def test_calibrate_then_track_print_one_json_line_per_touch(touchset: Path,
 def test_bench_accuracy_prints_table_1_and_writes_the_json(touchset: Path,
                                                            tmp_path: Path) -> None:
     out = tmp_path / "report.json"
-    result = run("bench", "accuracy", str(touchset), "--json", str(out),
+    result = run("bench", "accuracy", str(touchset), "--method", "paper", "--json", str(out),
                  "--plot", str(tmp_path / "box.png"))
     assert result.returncode == 0, result.stderr
     assert "Table 1" in result.stdout and "false-touch ratio: empty 0.00%" in result.stdout
@@ -110,7 +115,8 @@ def test_track_reads_a_video_file(touchset: Path, tmp_path: Path) -> None:
         writer.write(ts.load_image(entry.image))
     writer.release()
     calib = tmp_path / "calib.yaml"
-    assert run("calibrate", "--touchset", str(touchset), "--out", str(calib)).returncode == 0
+    assert run("calibrate", "--touchset", str(touchset), "--out", str(calib), "--method",
+               "paper").returncode == 0
     result = run("track", "--video", str(video), "--calib", str(calib))
     assert result.returncode == 0, result.stderr
     lines = [json.loads(line) for line in result.stdout.splitlines()]
@@ -123,7 +129,7 @@ def test_track_reads_a_video_file(touchset: Path, tmp_path: Path) -> None:
 
 
 def test_bench_speed_reports_touch_and_empty_frames(touchset: Path) -> None:
-    result = run("bench", "speed", str(touchset), "--repeat", "1")
+    result = run("bench", "speed", str(touchset), "--method", "paper", "--repeat", "1")
     assert result.returncode == 0, result.stderr
     lines = {line.split(" median")[0].strip(): line for line in result.stdout.splitlines()[1:]}
     assert set(lines) == {"all frames", "touch frames", "empty frames"}
@@ -133,7 +139,7 @@ def test_bench_speed_reports_touch_and_empty_frames(touchset: Path) -> None:
 def test_calibration_yaml_round_trips(touchset: Path, tmp_path: Path) -> None:
     from hapticchat.apps.tracking import save_calibration
 
-    calibration = calibrate_from_touchset(read_touchset(touchset), TrackerSettings())
+    calibration = calibrate_from_touchset(read_touchset(touchset), PAPER)
     path = tmp_path / "calib.yaml"
     save_calibration(calibration, path)
     assert load_calibration(path) == calibration
@@ -149,4 +155,4 @@ def test_a_reference_outside_the_view_is_a_calibration_error(touchset: Path) -> 
     ref1 = ReferenceCapture(seen.load_image(seen.references[0].image), 640.0, 341.33)
     with pytest.raises(CalibrationError, match=r"reference 2 .*outside the camera's view"):
         calibrate(triangle_capture(CAM), [ref1, ReferenceCapture(empty, 741.0, 750.9)],
-                  seen.screen, TrackerSettings())
+                  seen.screen, PAPER)

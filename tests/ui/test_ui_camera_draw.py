@@ -4,6 +4,7 @@ draws a stroke, through the tracker, the touch state machine and the UI's touch 
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 
 import numpy as np
 import pytest
@@ -32,7 +33,8 @@ def synthetic_tracker(config: Config, renderer: Renderer) -> TouchTracker:
         finger = Finger(point.x_px * screen.mm_per_px_x, point.y_px * screen.mm_per_px_y)
         image = renderer.render(dot_screen(screen, point), finger, rng).image
         references.append(ReferenceCapture(image, point.x_px, point.y_px))
-    return TouchTracker(calibrate(triangle, references, screen, config.tracker), config.tracker)
+    paper = dataclasses.replace(config.tracker, method="paper")
+    return TouchTracker(calibrate(triangle, references, screen, paper), paper)
 
 
 async def test_a_webcam_tap_presses_start_and_a_webcam_stroke_draws(
