@@ -43,9 +43,9 @@ class ScreenModel:
     map_x: tuple[np.ndarray, ...]   # per mip level k: (rows, width) float32 sample column
     map_y: tuple[np.ndarray, ...]   # per mip level k: sample row
     level: np.ndarray               # (rows, width) float32: mip level of the footprint
-    black: np.ndarray               # (rows, width, 3) float32, content black
-    gain: tuple[np.ndarray, np.ndarray, np.ndarray]   # per content channel B, G, R: (rows,
-    #                                                   width, 3) float32 per unit of it
+    black: tuple[np.ndarray, ...]   # per camera channel B, G, R: (rows, width) float32
+    gain: tuple[tuple[np.ndarray, ...], ...]   # gain[c][j]: camera channel j per unit of
+    #                                            content channel c, (rows, width) float32
 
     def expect(self, displayed: np.ndarray | ContentPyramid) -> ExpectFn:
         """`predict` for one displayed image (BGR uint8, screen pixels), by region."""
@@ -69,7 +69,8 @@ class ScreenModel:
         if r1 <= r0 or u1 <= u0:
             return out
         level = self.level[r0:r1, u0:u1]
-        linear = np.zeros((*level.shape, 3), np.float32)
+        # Planes and in-place products: per pixel the sums are the same, without temporaries.
+        linear = [np.zeros(level.shape, np.float32) for _ in range(3)]
         # The footprint level varies along the rows: level k weighs 1 − |level − k| (a hat).
         row_lo, row_hi = level.min(axis=1), level.max(axis=1)
         for k in range(int(np.floor(row_lo.min())), min(int(row_hi.max()) + 1, MIP_LEVELS - 1) + 1):
@@ -77,14 +78,19 @@ class ScreenModel:
             if rows.size == 0:
                 continue
             ra, rb = int(rows[0]), int(rows[-1]) + 1
-            weight = np.maximum(1.0 - np.abs(level[ra:rb] - k), 0.0)
+            weight = np.maximum(1.0 - np.abs(level[ra:rb] - np.float32(k)), np.float32(0.0))
             sampled = cv2.remap(content.level(k), self.map_x[k][r0 + ra: r0 + rb, u0:u1],
                                 self.map_y[k][r0 + ra: r0 + rb, u0:u1], cv2.INTER_LINEAR,
                                 borderMode=cv2.BORDER_REPLICATE)
-            linear[ra:rb] += weight[..., None] * cv2.LUT(sampled, _DECODE)
-        block = self.black[r0:r1, u0:u1].copy()
-        for c, gain in enumerate(self.gain):
-            block += gain[r0:r1, u0:u1] * linear[..., c: c + 1]
+            for c, plane in enumerate(cv2.split(cv2.LUT(sampled, _DECODE))):
+                cv2.accumulateProduct(plane, weight, linear[c][ra:rb])
+        planes = []
+        for j in range(3):
+            camera = self.black[j][r0:r1, u0:u1].copy()
+            for c in range(3):
+                cv2.accumulateProduct(self.gain[c][j][r0:r1, u0:u1], linear[c], camera)
+            planes.append(camera)
+        block = cv2.merge(planes)
         np.clip(block, 1e-6, 1.0, out=block)
         out[v1 - v0 - (r1 - r0):] = 255.0 * cv2.pow(block, 1.0 / GAMMA)
         return out
@@ -139,5 +145,9 @@ def fit_screen_model(black: np.ndarray, red: np.ndarray, green: np.ndarray, blue
     sy = np.clip(sy, 0.0, screen.height_px - 1.0)
     maps_x = tuple(((sx + 0.5) / 2 ** k - 0.5).astype(np.float32) for k in range(MIP_LEVELS))
     maps_y = tuple(((sy + 0.5) / 2 ** k - 0.5).astype(np.float32) for k in range(MIP_LEVELS))
+    def planes(image: np.ndarray) -> tuple[np.ndarray, ...]:
+        return tuple(np.ascontiguousarray(image[..., j]) for j in range(3))
+
     return ScreenModel(row0=row0, map_x=maps_x, map_y=maps_y, level=level.astype(np.float32),
-                       black=lin_black, gain=(blue_gain, green_gain, red_gain))
+                       black=planes(lin_black),
+                       gain=tuple(planes(g) for g in (blue_gain, green_gain, red_gain)))
