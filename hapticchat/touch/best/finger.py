@@ -65,9 +65,14 @@ class BestFinger:
 
 def border_segments(change: np.ndarray, params: FingerParams) -> list[tuple[int, int]]:
     """(left, right) column runs where the band changed, widest first, at most two."""
-    on = np.concatenate(([False], change > params.change_level, [False]))
+    # Hysteresis: a run of columns changed by half the level belongs to a finger when it
+    # holds a column changed by the full level (a nail's edges, darker than the finger and the
+    # nail, dip between the two on a dark hand).
+    strong = change > params.change_level
+    on = np.concatenate(([False], change > params.change_level / 2.0, [False]))
     edges = np.flatnonzero(np.diff(on.astype(np.int8)))
-    runs = [(int(a), int(b) - 1) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+    runs = [(int(a), int(b) - 1) for a, b in zip(edges[::2], edges[1::2], strict=True)
+            if strong[a:b].any()]
     # Merge runs split by a few unchanged columns (a nail highlight matching the room).
     merged: list[tuple[int, int]] = []
     for run in runs:
