@@ -116,6 +116,21 @@ def test_a_narrow_stripe_of_the_finger_colour_behind_it_does_not_narrow_it() -> 
     assert unbridged is not None and unbridged.width_px < 50, unbridged
 
 
+def test_specks_under_a_tip_with_a_faint_mirror_do_not_carry_it_down() -> None:
+    """A dark finger's mirror barely changes the screen; noise lifts single pixels under the
+    tip to the level, thinning out downwards. Those specks are not the finger: the tip is
+    where the cap ends, not where the specks do."""
+    screen = flat_screen((40, 40, 40))
+    image = scene(screen, 150, mirror_share=0.03)
+    for k in range(2, 30, 3):                       # single pixels 4 apart, fewer further down
+        image[150 + k, LEFT + 2 + (k % 2) * 2: LEFT + 2 + 4 * ((30 - k) // 2): 4] = 125
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - 150.5) <= 2.0, found
+    specks_kept = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                                 SilhouetteParams(speck_px=1))
+    assert specks_kept is not None and specks_kept.tip_v_px > 160.0, specks_kept
+
+
 def test_a_finger_that_ends_above_the_border_is_not_on_the_screen() -> None:
     screen = flat_screen((40, 40, 40))
     image = screen.copy()

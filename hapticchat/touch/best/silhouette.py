@@ -60,6 +60,7 @@ class SilhouetteParams:
     edge_keep: float = 0.3          # ... hidden where the frame keeps less than this share of it
     fill_rows: int = 40             # content between hidden edges this close is behind the finger
     bridge_px: int = 9              # the finger's width runs across gaps narrower than this
+    speck_px: int = 3               # changed runs shorter than this along a row are noise
 
 
 @dataclass(frozen=True)
@@ -89,7 +90,7 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
     # chunks until the waist is found with rows to spare below it.
     rows = min(params.chunk_rows, height - start_row)
     while True:
-        on = _silhouette(image, expect, start_row, start_row + rows, lo, hi, params)
+        on, clean = _silhouette(image, expect, start_row, start_row + rows, lo, hi, params)
         counts = on.sum(axis=1).astype(np.float64)
         full = float(counts[: params.top_rows].max())
         # A silhouette a few rows tall and narrower than the border crossing is the blurred
@@ -99,7 +100,10 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
         if full < 4 or (tall < params.min_rows and full < params.cross_ratio * (hi - lo)):
             return None
         found = None
-        for waist in _waists(np.convolve(counts, np.ones(3) / 3.0, mode="same"), full, params):
+        # Waists from the silhouette without specks; the tip's place from all of it (specks
+        # under a tip are mirror, the cap's last rows are narrow runs).
+        smooth = np.convolve(clean.sum(axis=1), np.ones(3) / 3.0, mode="same")
+        for waist in _waists(smooth, full, params):
             tip = _tip_at(on, counts, waist, full, lo, params)
             if tip is not None and (plausible is None or
                                     plausible(tip[0], start_row + tip[1], tip[2])):
@@ -180,7 +184,7 @@ def _change(region: np.ndarray, empty: np.ndarray, shift_px: int) -> np.ndarray:
 
 
 def _silhouette(image: np.ndarray, expect: ExpectFn, v0: int, v1: int, u0: int, u1: int,
-                params: SilhouetteParams) -> np.ndarray:
+                params: SilhouetteParams) -> tuple[np.ndarray, np.ndarray]:
     """The finger's pixels in rows v0:v1, columns u0:u1: changed from the prediction, or in a
     band of content between two of its edges that the frame no longer shows.
 
@@ -188,13 +192,27 @@ def _silhouette(image: np.ndarray, expect: ExpectFn, v0: int, v1: int, u0: int, 
     change there, but the finger still hides the band's top and bottom edges: rows of the
     prediction two apart differ by `edge_level`, the frame's (within `shift_px` rows) by less
     than `edge_keep` of that. Between two such hidden edges of a column at most `fill_rows`
-    apart, the finger covers the content."""
+    apart, the finger covers the content. Changed runs shorter than `speck_px` along a row
+    are dropped from the second mask returned."""
     s = params.shift_px
     region = image[v0:v1, u0:u1].astype(np.float32)
     empty = _expected(expect, image.shape[0], v0, v1, u0, u1, s)
     on: np.ndarray = _change(region, empty, s) >= params.change_level
-    if params.fill_rows <= 0 or region.shape[0] < 3:
-        return on
+    if params.fill_rows > 0 and region.shape[0] >= 3:
+        on = _fill_hidden_bands(on, region, empty, params)
+    clean = on
+    if params.speck_px > 1:
+        # Runs shorter than `speck_px` along a row are noise (the prediction's error where a
+        # faint mirror lifts the change to the level), not the finger.
+        clean = cv2.morphologyEx(on.astype(np.uint8), cv2.MORPH_OPEN,
+                                 np.ones((1, params.speck_px), np.uint8)).astype(bool)
+    return on, clean
+
+
+def _fill_hidden_bands(on: np.ndarray, region: np.ndarray, empty: np.ndarray,
+                       params: SilhouetteParams) -> np.ndarray:
+    """`on` with the content between two hidden edges of a column (≤ `fill_rows` apart) set."""
+    s = params.shift_px
     step_pred = _vertical_step(empty[s - 1: s + region.shape[0] + 1])
     seen = np.concatenate([region[:1], region, region[-1:]])
     step_seen = cv2.dilate(_vertical_step(seen), np.ones((2 * s + 1, 1), np.uint8))
