@@ -122,3 +122,45 @@ def test_a_background_named_like_a_calibration_screen_is_refused(tmp_path: Path)
     with pytest.raises(CameraError, match=r"a background named 'red' would be taken for the "
                        r"calibration screen of that name; rename the file"):
         load_backgrounds([str(image)])
+
+
+@pytest.mark.browser
+@pytest.mark.slow
+@pytest.mark.asyncio(loop_scope="session")
+async def test_skip_dot_is_shown_on_a_dot_and_skips_it(
+        page: Any, ui_settings: UISettings, tmp_path: Path) -> None:
+    """The dot steps hide the panel; their Skip button stays on screen in the corner, and a dot
+    the finger cannot reach is skipped with it."""
+    config = Config()
+    camera = DotFollowingCamera(config.screen, seed=2)
+    flow: TouchsetRecording
+    server = UIServer(ui_settings, on_control=lambda e: flow.on_control(e),
+                      page="calibrate.html", jpeg_quality=95)
+    flow = TouchsetRecording(server, camera, config.screen, config.tracker,
+                             out=tmp_path / "mine", backgrounds=[Background("black", None)],
+                             limit=2, steady_frames=4)
+    flow.display.listeners.append(camera.shown)
+    url = await server.start()
+    run = asyncio.ensure_future(flow.run())
+    try:
+        await page.goto(url)
+        await page.click("#btn-start")
+        await page.wait_for_selector("#btn-continue", state="visible", timeout=60000)
+        await page.click("#btn-continue")
+        await page.wait_for_selector("#btn-skip", state="visible", timeout=60000)
+        assert await page.is_hidden("#panel")
+        lift = camera.lift_frames
+        camera.lift_frames = 10 ** 9            # the finger cannot reach this dot
+        await page.click("#btn-skip")
+        await page.wait_for_function(
+            "document.getElementById('countdown').textContent.includes('dot 2 of 2')",
+            timeout=30000)
+        camera.lift_frames = lift               # ... but reaches the next
+        await asyncio.wait_for(run, 120)
+    finally:
+        if not run.done():
+            run.cancel()
+        await server.stop()
+    assert flow.skipped == 1
+    touches = [f for f in read_touchset(tmp_path / "mine").frames if f.touch is not None]
+    assert len(touches) == 1

@@ -35,8 +35,13 @@
     const label = document.createElement("em");
     label.textContent = "step " + (m.index + 1) + " of " + m.count;
     steps.appendChild(label);
-    const holder = document.getElementById("buttons");
-    holder.innerHTML = "";
+    // Steps without the panel (a dot to touch) keep their buttons in the corner.
+    const inPanel = document.getElementById("buttons");
+    const floating = document.getElementById("float-buttons");
+    inPanel.innerHTML = "";
+    floating.innerHTML = "";
+    const holder = m.panel ? inPanel : floating;
+    floating.hidden = m.panel || m.buttons.length === 0;
     for (const b of m.buttons) {
       const el = document.createElement("button");
       el.className = "btn" + (b.primary ? " primary" : "");
