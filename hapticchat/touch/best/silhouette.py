@@ -1,16 +1,18 @@
 """The fingertip from the finger's silhouette against the predicted empty screen.
 
 When the displayed image is known, the screen model predicts what the camera would see without a
-finger, so every pixel the finger (or its mirror image in the glass) covers is a change from that
-prediction, whatever the finger's shade or nail colour and whether the content has the finger's
-colour or not. Row by row inside the finger's border crossing, the changed pixels form the
-finger's silhouette: constant width, then the rounded cap narrowing to the contact point, then
-(for a touch) the mirror's cap widening again right under it. The tip is that waist: the first
-row where the width falls below `waist_ratio` of the finger's width and reaches its minimum
-before it widens again, reached gradually (a band of content of the finger's colour behind it
-makes an abrupt dip instead) and where a touching finger that wide could end (the caller's
-`plausible`). Near a round cap the chord width w obeys w² ∝ (v_tip − v), so the tip row is
-refined to a fraction of a pixel by a line fitted to w² over the cap's lower rows. Under a
+finger, so every pixel the finger (or its mirror image in the glass) covers is a change from
+that prediction, whatever the finger's shade or nail colour. Where the content behind it has the
+finger's colour there is no change, but the finger still hides that content's edges, and the
+rows between two hidden edges are filled in. Row by row inside the finger's border crossing, the
+changed pixels form the finger's silhouette (its waists are looked for without specks of noise,
+runs of a pixel or two): constant width, then the rounded cap narrowing to the contact point,
+then (for a touch) the mirror's cap widening again right under it. The tip is that waist: the
+first row where the width falls below `waist_ratio` of the finger's width and reaches its
+minimum before it widens again, reached gradually (a band of content of the finger's colour
+behind it makes an abrupt dip instead) and where a touching finger that wide could end (the
+caller's `plausible`). Near a round cap the chord width w obeys w² ∝ (v_tip − v), so the tip row
+is refined to a fraction of a pixel by a line fitted to w² over the cap's lower rows. Under a
 touching tip the mirror changes the screen; under a hovering one the unchanged screen shows
 through a gap: the change right under the tip over that beside the finger (`mirror_contrast`)
 tells touch from hover.
@@ -125,7 +127,7 @@ def _tip_at(on: np.ndarray, counts: np.ndarray, waist: int, full: float, lo: int
     """(tip u in the image, tip v in region rows, finger width) for the waist at `waist`."""
     tip_v = _refine(counts, waist, full, params)
     # The tip column: the median centre of the cap's rows (those of the w² fit), each row's
-    # changed pixels within the finger above them (its centre ± half the crossing). The last
+    # changed pixels within the finger above them (its centre ± half its full width). The last
     # rows alone can hold only a few pixels of a faint tip, or prediction errors beside it.
     cols = np.arange(on.shape[1])
     body = on[max(waist - 24, 0): max(waist - 8, 1)].sum(axis=0).astype(np.float64)
@@ -212,20 +214,23 @@ def _silhouette(image: np.ndarray, expect: ExpectFn, v0: int, v1: int, u0: int, 
 def _fill_hidden_bands(on: np.ndarray, region: np.ndarray, empty: np.ndarray,
                        params: SilhouetteParams) -> np.ndarray:
     """`on` with the content between two hidden edges of a column (≤ `fill_rows` apart) set."""
-    s = params.shift_px
-    step_pred = _vertical_step(empty[s - 1: s + region.shape[0] + 1])
+    s, n = params.shift_px, region.shape[0]
+    # Rows −1 .. n of the region (the prediction has `shift_px` rows either side).
+    pred = empty[s - 1: s + n + 1] if s >= 1 else np.concatenate([empty[:1], empty, empty[-1:]])
+    step_pred = _vertical_step(pred)
     seen = np.concatenate([region[:1], region, region[-1:]])
     step_seen = cv2.dilate(_vertical_step(seen), np.ones((2 * s + 1, 1), np.uint8))
     hidden = (step_pred >= params.edge_level) & (step_seen <= params.edge_keep * step_pred)
-    rows = np.arange(region.shape[0])[:, None]
+    # Per pixel, the nearest hidden edge of its column at or above it and at or below it.
+    rows = np.arange(n)[:, None]
     above = np.maximum.accumulate(np.where(hidden, rows, -(10 ** 6)), axis=0)
     below = np.minimum.accumulate(np.where(hidden, rows, 10 ** 6)[::-1], axis=0)[::-1]
     gap = below - above
     inside = (gap >= 2) & (gap <= params.fill_rows)   # strictly between two hidden edges
     # ... and the two edge rows themselves.
-    ends = hidden & (np.vstack([inside[1:], inside[-1:] & False]) |
-                     np.vstack([inside[:1] & False, inside[:-1]]))
-    filled: np.ndarray = on | inside | ends
+    next_inside, last_inside = np.zeros_like(inside), np.zeros_like(inside)
+    next_inside[:-1], last_inside[1:] = inside[1:], inside[:-1]
+    filled: np.ndarray = on | inside | (hidden & (next_inside | last_inside))
     return filled
 
 
