@@ -42,7 +42,7 @@ class SilhouetteParams:
     top_rows: int = 8               # rows under the border giving the finger's full width
     min_rows: int = 3               # a finger on the screen is this many rows tall under it
     cross_ratio: float = 0.6        # or this wide a share of its border crossing
-    waist_ratio: float = 0.45       # the cap has begun where the width is below this share
+    waist_ratio: float = 0.4        # the cap has begun where the width is below this share
     rise_ratio: float = 0.15        # the mirror has begun where the width rises by this share
     fit_lo: float = 0.15            # w² is fitted where w/width lies within [fit_lo, fit_hi]
     fit_hi: float = 0.75
@@ -57,7 +57,7 @@ class SilhouetteParams:
     chunk_rows: int = 96            # rows under the border examined first
     chunk_margin: int = 24          # rows the waist must leave below it in a chunk
     cap_rows: int = 8               # over this many rows above its end a cap is ...
-    cap_ratio: float = 0.6          # ... on average narrower than this share of the width
+    cap_ratio: float = 0.65         # ... on average narrower than this share of the width
     edge_level: float = 16.0        # a content edge: rows 2 apart differ by this much (0–255)
     edge_keep: float = 0.3          # ... hidden where the frame keeps less than this share of it
     fill_rows: int = 40             # content between hidden edges this close is behind the finger
