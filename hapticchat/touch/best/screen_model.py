@@ -145,6 +145,7 @@ def fit_screen_model(black: np.ndarray, red: np.ndarray, green: np.ndarray, blue
     sy = np.clip(sy, 0.0, screen.height_px - 1.0)
     maps_x = tuple(((sx + 0.5) / 2 ** k - 0.5).astype(np.float32) for k in range(MIP_LEVELS))
     maps_y = tuple(((sy + 0.5) / 2 ** k - 0.5).astype(np.float32) for k in range(MIP_LEVELS))
+
     def planes(image: np.ndarray) -> tuple[np.ndarray, ...]:
         return tuple(np.ascontiguousarray(image[..., j]) for j in range(3))
 
