@@ -52,6 +52,25 @@ async def wait_for_lift(touches: list[ScreenTouch]) -> None:
         await asyncio.sleep(0.05)
 
 
+async def touches_on_the_view(config: Config, video: Path, calib: Path,
+                              ui_settings: UISettings,
+                              frames: LatestFrame | None) -> tuple[str, list[ScreenTouch]]:
+    """Run the call's webcam touches from `video` until the finger lifts: (the method that ran,
+    the touches the view received)."""
+    touches: list[ScreenTouch] = []
+    server = UIServer(ui_settings, on_touch=touches.append)
+    await server.start()
+    camera, method = _camera_touches(config, str(video), calib, server, frames)
+    try:
+        camera.start()
+        await wait_for_lift(touches)
+    finally:
+        await camera.stop()
+        await server.stop()
+    assert camera.error is None
+    return method, touches
+
+
 @pytest.mark.slow
 async def test_webcam_touches_reach_the_call_view_where_the_finger_is(
         tmp_path: Path, ui_settings: UISettings) -> None:
@@ -64,18 +83,8 @@ async def test_webcam_touches_reach_the_call_view_where_the_finger_is(
     video = tmp_path / "touch.avi"
     write_video(video, Renderer(scene), black, Finger(x_mm=200.0, y_mm=200.0))
 
-    touches: list[ScreenTouch] = []
-    server = UIServer(ui_settings, on_touch=touches.append)
-    await server.start()
-    camera, method = _camera_touches(config, str(video), calib, server, None)
+    method, touches = await touches_on_the_view(config, video, calib, ui_settings, None)
     assert method == "paper"  # a YAML file is the paper's calibration, whatever the default
-    try:
-        camera.start()
-        await wait_for_lift(touches)
-    finally:
-        await camera.stop()
-        await server.stop()
-    assert camera.error is None
     assert [t.phase for t in touches][:1] == ["down"] and touches[-1].phase == "up"
     assert all(t.source == "camera" for t in touches)
     x_mm = np.median([t.x_px for t in touches]) * config.screen.mm_per_px_x
@@ -115,18 +124,8 @@ async def test_the_best_tracker_is_told_the_remote_video_the_view_shows(
 
     frames = LatestFrame()
     frames.put(ViewFrame(remote, 0.0, 1))
-    touches: list[ScreenTouch] = []
-    server = UIServer(ui_settings, on_touch=touches.append)
-    await server.start()
-    camera, method = _camera_touches(config, str(video), calib, server, frames)
+    method, touches = await touches_on_the_view(config, video, calib, ui_settings, frames)
     assert method == "best"
-    try:
-        camera.start()
-        await wait_for_lift(touches)
-    finally:
-        await camera.stop()
-        await server.stop()
-    assert camera.error is None
     assert [t.phase for t in touches][:1] == ["down"] and touches[-1].phase == "up"
     found_x = np.median([t.x_px for t in touches]) * config.screen.mm_per_px_x
     found_y = np.median([t.y_px for t in touches]) * config.screen.mm_per_px_y

@@ -40,6 +40,19 @@ def test_the_dot_grid_lies_in_the_lower_screen_and_widens_downward() -> None:
     assert len(rows[ys[-1]]) > len(rows[ys[0]])  # the visible triangle widens toward the bottom
 
 
+def recording(ui_settings: UISettings, camera: DotFollowingCamera, out: Path,
+              backgrounds: list[Background], limit: int) -> tuple[UIServer, TouchsetRecording]:
+    """A recording flow on the calibration page, its display rendered by `camera`."""
+    config = Config()
+    flow: TouchsetRecording
+    server = UIServer(ui_settings, on_control=lambda e: flow.on_control(e),
+                      page="calibrate.html", jpeg_quality=95)
+    flow = TouchsetRecording(server, camera, config.screen, config.tracker, out=out,
+                             backgrounds=backgrounds, limit=limit, steady_frames=4)
+    flow.display.listeners.append(camera.shown)
+    return server, flow
+
+
 @pytest.mark.browser
 @pytest.mark.slow
 @pytest.mark.asyncio(loop_scope="session")
@@ -48,14 +61,9 @@ async def test_a_recorded_touchset_is_valid_and_calibrates_the_tracker(
     config = Config()
     out = tmp_path / "mine"
     camera = DotFollowingCamera(config.screen, seed=1)
-    flow: TouchsetRecording
-    server = UIServer(ui_settings, on_control=lambda e: flow.on_control(e),
-                      page="calibrate.html", jpeg_quality=95)
     photo = load_background("chat-2", config.screen)
-    flow = TouchsetRecording(server, camera, config.screen, config.tracker, out=out,
-                             backgrounds=[Background("black", None), Background("photo", photo)],
-                             limit=3, steady_frames=4)
-    flow.display.listeners.append(camera.shown)
+    server, flow = recording(ui_settings, camera, out,
+                             [Background("black", None), Background("photo", photo)], limit=3)
     url = await server.start()
     run = asyncio.ensure_future(flow.run())
     try:
@@ -133,13 +141,8 @@ async def test_skip_dot_is_shown_on_a_dot_and_skips_it(
     the finger cannot reach is skipped with it."""
     config = Config()
     camera = DotFollowingCamera(config.screen, seed=2)
-    flow: TouchsetRecording
-    server = UIServer(ui_settings, on_control=lambda e: flow.on_control(e),
-                      page="calibrate.html", jpeg_quality=95)
-    flow = TouchsetRecording(server, camera, config.screen, config.tracker,
-                             out=tmp_path / "mine", backgrounds=[Background("black", None)],
-                             limit=2, steady_frames=4)
-    flow.display.listeners.append(camera.shown)
+    server, flow = recording(ui_settings, camera, tmp_path / "mine",
+                             [Background("black", None)], limit=2)
     url = await server.start()
     run = asyncio.ensure_future(flow.run())
     try:
