@@ -151,19 +151,85 @@ def test_a_content_edge_misplaced_by_two_rows_is_no_change() -> None:
 
 
 def test_an_implausible_waist_is_passed_over() -> None:
-    """The caller's `plausible` (how wide a touching finger looks at a row) rules out a waist;
-    with none left there is no tip."""
+    """The caller's `width_ratio` (the finger's width over a touching finger's at that row)
+    rules out a waist where the finger looks far too wide; with none left there is no tip."""
     screen = flat_screen((40, 40, 40))
     image = scene(screen, 150)
     seen: list[tuple[float, float, float]] = []
 
-    def nowhere(u: float, v: float, width_px: float) -> bool:
+    def far_too_wide(u: float, v: float, width_px: float) -> float:
         seen.append((u, v, width_px))
-        return False
+        return 3.0
 
     assert silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
-                          nowhere) is None
+                          far_too_wide) is None
     assert seen and abs(seen[0][1] - 150.5) <= 1.5 and abs(seen[0][2] - 60) <= 2
     found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
-                           lambda u, v, w: w <= 1.6 * 60)
+                           lambda u, v, w: w / 60.0)
     assert found is not None and abs(found.tip_v_px - 150.5) <= 1.5
+
+
+def test_a_waist_a_little_too_wide_beats_one_far_too_narrow_below_it() -> None:
+    """The finger ends at row 120; far below, at 260, its mirror narrows again (a second waist,
+    as where the mirror runs off the image). The map says the finger at 120 looks 1.65× a
+    touching finger's width (just over `max_width_ratio`) and at 260 0.45×: the tip is the
+    waist nearer a touching finger's width. Without the soft limit it is the one at 260."""
+    screen = flat_screen((40, 40, 40))
+    image = scene(screen, 120)
+    image[255:, LEFT: RIGHT + 1] = screen[255:, LEFT: RIGHT + 1]     # the mirror's end ...
+    cv2.circle(image, (int(CENTRE), 255 - RADIUS), RADIUS, (40, 40, 40), -1)
+    image[255 - RADIUS:255, LEFT: RIGHT + 1] = screen[0, 0]
+    below = scene(flat_screen((40, 40, 40)), 260)[230:, LEFT: RIGHT + 1]
+    image[230:, LEFT: RIGHT + 1] = below                          # ... and a finger cap at 260
+
+    def ratio(u: float, v: float, width_px: float) -> float:
+        return 1.65 if v < 200 else 0.45
+
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(), ratio)
+    assert found is not None and abs(found.tip_v_px - 120.5) <= 1.5, found
+    hard = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                          SilhouetteParams(soft_width_ratio=1.6), ratio)
+    assert hard is not None and hard.tip_v_px > 200, hard
+
+
+def near_border_scene(screen: np.ndarray, tip_row: int, mirror_top: int) -> np.ndarray:
+    """A finger whose cap ends at `tip_row`, a few rows under the border row START, and the
+    mirror image of its body (not of its dim cap) from `mirror_top` down."""
+    finger = np.zeros((HEIGHT, WIDTH), np.uint8)
+    cv2.rectangle(finger, (LEFT, 0), (RIGHT, tip_row - RADIUS), 255, -1)
+    cv2.circle(finger, (int(CENTRE), tip_row - RADIUS), RADIUS, 255, -1)
+    image = screen.astype(np.float32)
+    image[mirror_top:, LEFT: RIGHT + 1] += 0.3 * np.array(SKIN, np.float32)
+    image[finger > 0] = SKIN
+    return np.clip(image, 0, 255).astype(np.uint8)
+
+
+def test_a_tip_just_under_the_border_whose_mirror_returns_close_below_is_a_touch() -> None:
+    """Only the cap's last rows show under the border, then a dim gap, then the mirror: a touch
+    at the cap's end (the first row under its last changed rows, so within two rows of the
+    drawn end). With the mirror far below (a finger hovering beyond the screen's edge), or
+    without the mirror's return looked for, there is no tip."""
+    screen = flat_screen((40, 40, 40))
+    tip_row = START + 1
+    image = near_border_scene(screen, tip_row, tip_row + 14)
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 2.0, found
+    assert abs(found.tip_u_px - CENTRE) <= 1.0 and found.mirror_contrast is None
+    assert silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                          SilhouetteParams(border_gap_ratio=0.0)) is None
+    hovering = near_border_scene(screen, tip_row, tip_row + 80)
+    assert silhouette_tip(hovering, exact(screen), LEFT, RIGHT, START,
+                          SilhouetteParams()) is None
+
+
+def test_a_tip_whose_cap_begins_above_the_border_is_found_on_the_whole_width() -> None:
+    """The cap ends 6 rows under the border, so the first rows under it are already narrower
+    than the finger: the finger's width is taken from its crossing, and the tip is found where
+    it is. Measured from the narrowed rows alone, the finger seems to end nowhere."""
+    screen = flat_screen((40, 40, 40))
+    tip_row = START + 6
+    image = scene(screen, tip_row)
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
+    assert silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                          SilhouetteParams(cross_full_ratio=0.0)) is None

@@ -29,7 +29,7 @@ from hapticchat.touch.best.screen_model import (
     ScreenModel,
     fit_screen_model,
 )
-from hapticchat.touch.best.silhouette import Plausible, SilhouetteParams, silhouette_tip
+from hapticchat.touch.best.silhouette import SilhouetteParams, WidthRatio, silhouette_tip
 from hapticchat.touch.border import detect_border
 from hapticchat.touch.calibration import ReferenceCapture
 
@@ -105,7 +105,7 @@ def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndar
                    predict_v: Callable[[float, float], float] | None = None,
                    expect: ExpectFn | None = None,
                    silhouette: SilhouetteParams | None = None,
-                   plausible: Plausible | None = None) -> list[BestFinger]:
+                   width_ratio: WidthRatio | None = None) -> list[BestFinger]:
     """Up to two fingers crossing the border of `image` (BGR): by colour, or by silhouette
     when `expect` (the screen model's view of the empty screen) is given."""
     silhouette = silhouette or SilhouetteParams()
@@ -117,7 +117,7 @@ def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndar
         start = int(np.ceil(border_a + border_b * max(left, right) if border_b > 0
                             else border_a + border_b * min(left, right))) + 2
         if expect is not None:
-            tip = silhouette_tip(image, expect, left, right, start, silhouette, plausible)
+            tip = silhouette_tip(image, expect, left, right, start, silhouette, width_ratio)
             finger = None if tip is None else BestFinger(
                 float(left), float(right), tip.tip_u_px, tip.tip_v_px, tip.width_px, tip.rows,
                 tip.tip_v_px, width_px=tip.width_px, mirror_contrast=tip.mirror_contrast)

@@ -11,11 +11,13 @@ then (for a touch) the mirror's cap widening again right under it. The tip is th
 first row where the width falls below `waist_ratio` of the finger's width and reaches its
 minimum before it widens again, reached gradually (a band of content of the finger's colour
 behind it makes an abrupt dip instead) and where a touching finger that wide could end (the
-caller's `plausible`). Near a round cap the chord width w obeys w² ∝ (v_tip − v), so the tip row
-is refined to a fraction of a pixel by a line fitted to w² over the cap's lower rows. Under a
-touching tip the mirror changes the screen; under a hovering one the unchanged screen shows
+caller's `width_ratio`). Near a round cap the chord width w obeys w² ∝ (v_tip − v), so the tip
+row is refined to a fraction of a pixel by a line fitted to w² over the cap's lower rows. Under
+a touching tip the mirror changes the screen; under a hovering one the unchanged screen shows
 through a gap: the change right under the tip over that beside the finger (`mirror_contrast`)
-tells touch from hover.
+tells touch from hover. A tip just under the border has its cap above it: the finger is then
+as wide as its border crossing, and when only the cap's last rows show under the border, the
+mirror's return close below tells a touch from a finger hovering beyond the screen's edge.
 """
 
 from __future__ import annotations
@@ -28,10 +30,10 @@ import numpy as np
 
 from hapticchat.touch.best.screen_model import ExpectFn
 
-__all__ = ["Plausible", "SilhouetteParams", "SilhouetteTip", "change_map", "silhouette_tip"]
+__all__ = ["SilhouetteParams", "SilhouetteTip", "WidthRatio", "change_map", "silhouette_tip"]
 
-# (tip_u_px, tip_v_px, width_px) -> whether a touching finger could look like that there.
-Plausible = Callable[[float, float, float], bool]
+# (tip_u_px, tip_v_px, width_px) -> that width over the width of a touching finger there.
+WidthRatio = Callable[[float, float, float], float]
 
 
 @dataclass(frozen=True)
@@ -63,6 +65,13 @@ class SilhouetteParams:
     fill_rows: int = 40             # content between hidden edges this close is behind the finger
     bridge_px: int = 9              # the finger's width runs across gaps narrower than this
     speck_px: int = 3               # changed runs shorter than this along a row are noise
+    cross_full_ratio: float = 0.85  # the finger is at least this share of its crossing wide
+    border_gap_ratio: float = 0.75  # a tip at the border: its mirror returns this many
+    #                                 crossing widths below it at most
+    max_width_ratio: float = 1.6    # a waist where the finger is wider than this many touching
+    #                                 fingers is content behind it, not the tip ...
+    soft_width_ratio: float = 1.76  # ... unless it is below this and the waists below it are
+    #                                 further from a touching finger's width
 
 
 @dataclass(frozen=True)
@@ -78,12 +87,12 @@ class SilhouetteTip:
 
 def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
                    start_row: int, params: SilhouetteParams,
-                   plausible: Plausible | None = None) -> SilhouetteTip | None:
+                   width_ratio: WidthRatio | None = None) -> SilhouetteTip | None:
     """The tip of the finger crossing the border at columns left..right, from `start_row` down.
 
-    `plausible(tip_u, tip_v, width_px)` rules out a waist where no touching finger that wide
-    could end (the calibration knows how wide a touching finger looks at each row): the search
-    goes on below it."""
+    `width_ratio(tip_u, tip_v, width_px)` (the calibration knows how wide a touching finger
+    looks at each row) rules out a waist where a touching finger would look much narrower than
+    the finger does: the search goes on below it (`_first_waist`)."""
     height, width = image.shape[:2]
     lo, hi = max(left, 0), min(right + 1, width)
     if start_row >= height - 4 or hi - lo < 5:
@@ -95,22 +104,18 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
         on, clean = _silhouette(image, expect, start_row, start_row + rows, lo, hi, params)
         counts = on.sum(axis=1).astype(np.float64)
         full = float(counts[: params.top_rows].max())
-        # A silhouette a few rows tall and narrower than the border crossing is the blurred
-        # lower edge of a hovering finger seen above the screen's edge, not a finger on the
-        # screen (a tip touching just under the border has the finger's full width there).
+        # A silhouette a few rows tall and narrower than the border crossing is the end of a
+        # cap touching just under the border, or the blurred lower edge of a finger hovering
+        # beyond the screen's edge: its mirror tells them apart (`_border_tip`).
         tall = int(np.argmax(counts < params.waist_ratio * full))
-        if full < 4 or (tall < params.min_rows and full < params.cross_ratio * (hi - lo)):
+        if full < 4:
             return None
-        found = None
-        # Waists from the silhouette without specks; the tip's place from all of it (specks
-        # under a tip are mirror, the cap's last rows are narrow runs).
-        smooth = np.convolve(clean.sum(axis=1), np.ones(3) / 3.0, mode="same")
-        for waist in _waists(smooth, full, params):
-            tip = _tip_at(on, counts, waist, full, lo, params)
-            if tip is not None and (plausible is None or
-                                    plausible(tip[0], start_row + tip[1], tip[2])):
-                found = waist, tip
-                break
+        if tall < params.min_rows and full < params.cross_ratio * (hi - lo):
+            return _border_tip(on, counts, tall, hi - lo, lo, start_row, params)
+        # A tip just under the border has its cap above it: the first rows under the border
+        # are narrower than the finger, whose width the crossing gives.
+        full = max(full, params.cross_full_ratio * (hi - lo))
+        found = _first_waist(on, counts, clean, full, lo, start_row, params, width_ratio)
         complete = start_row + rows >= height
         if complete or (found is not None and found[0] + params.chunk_margin < rows):
             break
@@ -120,6 +125,55 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
     waist, (tip_u, tip_v, finger_width) = found
     contrast = _mirror_contrast(image, expect, tip_u, start_row + tip_v, finger_width, params)
     return SilhouetteTip(tip_u, start_row + tip_v, finger_width, contrast, waist)
+
+
+def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: float, lo: int,
+                 start_row: int, params: SilhouetteParams, width_ratio: WidthRatio | None,
+                 ) -> tuple[int, tuple[float, float, float]] | None:
+    """(waist row, its tip) of the first waist where a touching finger could end.
+
+    A waist a little too wide (under `soft_width_ratio`) is kept aside: it is taken instead of
+    the first good waist below it when that one is further from a touching finger's width (a
+    finger seen at a tilt near the image corner, where the map is least sure of widths, looks
+    a little too wide; the next waist, its mirror running off the image, far too narrow)."""
+    aside: tuple[float, int, tuple[float, float, float]] | None = None
+    # Waists from the silhouette without specks; the tip's place from all of it (specks under a
+    # tip are mirror, the cap's last rows are narrow runs). Zeros beyond the region lower the
+    # first row's mean: a cap already narrow there is a waist at the top row, a tip at the
+    # border (measured: edge rows repeated instead, desktop seeds 1 and 2 fail 5 → 7 touches).
+    smooth = np.convolve(clean.sum(axis=1), np.ones(3) / 3.0, mode="same")
+    for waist in _waists(smooth, full, params):
+        tip = _tip_at(on, counts, waist, full, lo, params)
+        if tip is None:
+            continue
+        ratio = 1.0 if width_ratio is None else width_ratio(tip[0], start_row + tip[1], tip[2])
+        off = abs(float(np.log(max(ratio, 1e-6))))   # how far from a touching finger's width
+        if ratio <= params.max_width_ratio:
+            return (aside[1], aside[2]) if aside is not None and aside[0] < off else (waist, tip)
+        if ratio <= params.soft_width_ratio and (aside is None or off < aside[0]):
+            aside = off, waist, tip
+    return None if aside is None else (aside[1], aside[2])
+
+
+def _border_tip(on: np.ndarray, counts: np.ndarray, tall: int, cross: int, lo: int,
+                start_row: int, params: SilhouetteParams) -> SilhouetteTip | None:
+    """A tip touching just under the border: only its cap's last rows (`tall`) show under it.
+
+    So does the blurred lower edge of a finger hovering beyond the screen's edge. A touching
+    tip's mirror widens again close below (its own cap, lit only by the screen, is dim: a gap of
+    a few rows); a hovering finger's mirror lies far below, if in view at all. The mirror test
+    under the tip says nothing here (that gap), so the tip has none (`mirror_contrast` None)."""
+    back = np.flatnonzero(counts[tall:] >= params.waist_ratio * cross)
+    if back.size == 0 or back[0] > params.border_gap_ratio * cross:
+        return None
+    end = tall + int(np.argmax(counts[tall:] < params.speck_px))   # the cap's last row + 1
+    n = counts[:end]
+    if not n.any():
+        return None
+    cols = np.arange(on.shape[1])
+    centres = (on[:end] * cols).sum(axis=1)[n > 0] / n[n > 0]
+    return SilhouetteTip(lo + float(np.median(centres)), start_row + end + 0.5, float(cross),
+                         None, end)
 
 
 def _tip_at(on: np.ndarray, counts: np.ndarray, waist: int, full: float, lo: int,

@@ -41,7 +41,7 @@ class BestTracker:
                  hover_width_ratio: float = 1.6, hover_gap: float = 0.5,
                  silhouette: SilhouetteParams | None = None,
                  hover_mirror_contrast: float = 1.0, hover_faint_mirror: float = 1.4,
-                 hover_faint_width_ratio: float = 1.4, max_width_ratio: float = 1.6) -> None:
+                 hover_faint_width_ratio: float = 1.4) -> None:
         self.calibration = calibration
         self.params = params or FingerParams()
         self.silhouette = silhouette or SilhouetteParams()
@@ -50,7 +50,6 @@ class BestTracker:
         self.hover_mirror_contrast = hover_mirror_contrast
         self.hover_faint_mirror = hover_faint_mirror
         self.hover_faint_width_ratio = hover_faint_width_ratio
-        self.max_width_ratio = max_width_ratio
         self._shown: tuple[np.ndarray, ContentPyramid] | None = None
         self._predict = tip_predictor(calibration.homography, calibration.touch_width_mm,
                                       calibration.border_a_px, calibration.camera_height_px)
@@ -74,13 +73,14 @@ class BestTracker:
             homography, touch_width = cal.silhouette.homography, cal.silhouette.touch_width_mm
         touches = []
 
-        def plausible(u: float, v: float, width_px: float) -> bool:
-            # A waist where a touching finger would look far narrower is content, not the tip.
-            return width_mm_at(homography, u, v, width_px) <= self.max_width_ratio * touch_width
+        def width_ratio_at(u: float, v: float, width_px: float) -> float:
+            # How much wider the finger looks there than a touching one would (a waist where it
+            # looks far wider is content behind it, not the tip).
+            return width_mm_at(homography, u, v, width_px) / touch_width
 
         for finger in locate_fingers(image, cal.band_rows, cal.empty_band, cal.border_a_px,
                                      cal.border_b, self.params, self._predict, expect,
-                                     self.silhouette, plausible):
+                                     self.silhouette, width_ratio_at):
             width_ratio = finger_width_mm(homography, finger) / touch_width
             if self._hovering(finger, width_ratio):
                 continue
