@@ -170,17 +170,13 @@ def test_an_implausible_waist_is_passed_over() -> None:
 
 
 def test_a_waist_a_little_too_wide_beats_one_far_too_narrow_below_it() -> None:
-    """The finger ends at row 120; far below, at 260, its mirror narrows again (a second waist,
-    as where the mirror runs off the image). The map says the finger at 120 looks 1.65× a
+    """The finger ends at row 120; from row 200 the scene is that of a finger ending at 260, so
+    the silhouette has a second waist there. The map says the finger at 120 looks 1.65× a
     touching finger's width (just over `max_width_ratio`) and at 260 0.45×: the tip is the
     waist nearer a touching finger's width. Without the soft limit it is the one at 260."""
     screen = flat_screen((40, 40, 40))
     image = scene(screen, 120)
-    image[255:, LEFT: RIGHT + 1] = screen[255:, LEFT: RIGHT + 1]     # the mirror's end ...
-    cv2.circle(image, (int(CENTRE), 255 - RADIUS), RADIUS, (40, 40, 40), -1)
-    image[255 - RADIUS:255, LEFT: RIGHT + 1] = screen[0, 0]
-    below = scene(flat_screen((40, 40, 40)), 260)[230:, LEFT: RIGHT + 1]
-    image[230:, LEFT: RIGHT + 1] = below                          # ... and a finger cap at 260
+    image[200:] = scene(screen, 260)[200:]
 
     def ratio(u: float, v: float, width_px: float) -> float:
         return 1.65 if v < 200 else 0.45
@@ -189,7 +185,7 @@ def test_a_waist_a_little_too_wide_beats_one_far_too_narrow_below_it() -> None:
     assert found is not None and abs(found.tip_v_px - 120.5) <= 1.5, found
     hard = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
                           SilhouetteParams(soft_width_ratio=1.6), ratio)
-    assert hard is not None and hard.tip_v_px > 200, hard
+    assert hard is not None and abs(hard.tip_v_px - 260.5) <= 1.5, hard
 
 
 def near_border_scene(screen: np.ndarray, tip_row: int, mirror_top: int) -> np.ndarray:
