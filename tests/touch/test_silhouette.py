@@ -229,3 +229,26 @@ def test_a_tip_whose_cap_begins_above_the_border_is_found_on_the_whole_width() -
     assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
     assert silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
                           SilhouetteParams(cross_full_ratio=0.0)) is None
+
+
+def test_a_long_neck_under_a_tip_near_the_border_does_not_carry_it_down() -> None:
+    """Under a tip 10 rows from the border a faint mirror leaves a neck 12–20 px wide for 10
+    rows, narrowest where the mirror proper begins: the tip is where the cap ends, within
+    1.5 rows. Fitted over the neck's rows too, it lands over 5 rows low."""
+    screen = flat_screen((40, 40, 40))
+    tip_row = START + 10
+    finger = np.zeros((HEIGHT, WIDTH), np.uint8)
+    cv2.rectangle(finger, (LEFT, 0), (RIGHT, tip_row - RADIUS), 255, -1)
+    cv2.circle(finger, (int(CENTRE), tip_row - RADIUS), RADIUS, 255, -1)
+    image = screen.astype(np.float32)
+    mirror = 0.3 * np.array(SKIN, np.float32)
+    for k, half in enumerate((6, 6, 9, 9, 9, 8, 7, 6, 5, 4)):      # the neck, row by row
+        image[tip_row + 1 + k, int(CENTRE) - half: int(CENTRE) + half] += mirror
+    image[tip_row + 11:, LEFT: RIGHT + 1] += mirror
+    image[finger > 0] = SKIN
+    seen = np.clip(image, 0, 255).astype(np.uint8)
+    found = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
+    necked = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START,
+                            SilhouetteParams(neck_rows=0))
+    assert necked is not None and necked.tip_v_px > tip_row + 5.5, necked

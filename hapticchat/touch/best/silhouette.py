@@ -49,6 +49,8 @@ class SilhouetteParams:
     fit_lo: float = 0.15            # w² is fitted where w/width lies within [fit_lo, fit_hi]
     fit_hi: float = 0.75
     refine_up_px: float = 12.0      # the fitted cap end may lie this far above the waist
+    neck_rows: int = 20             # a waist this near the border: the fit ends where the cap
+    #                                 first stops narrowing (the neck of a faint mirror)
     mirror_skip_px: int = 2         # rows under the tip skipped (the tip's own edge)
     mirror_rows_per_width: float = 0.25
     mirror_min_rows: int = 4
@@ -382,10 +384,21 @@ def _refine(counts: np.ndarray, waist: int, full: float, params: SilhouetteParam
     rows = np.arange(start, waist + 1)
     w = counts[start: waist + 1]
     use = (w >= params.fit_lo * full) & (w <= params.fit_hi * full)
+    end = waist
+    below = np.flatnonzero(w < params.waist_ratio * full)
+    if waist <= params.neck_rows and below.size:
+        # Near the border a faint mirror over bright content leaves a long narrow neck under
+        # the tip, lowest where the mirror widens (desktop chat-1, 8–10 rows low): the line is
+        # fitted over the cap only, down to where it first stops narrowing (1 px of noise).
+        k = int(below[0])
+        while k + 1 < w.size and w[k + 1] <= w[k] + 1.0:
+            k += 1
+        end = start + k
+        use &= rows <= end
     if use.sum() >= 3:
         slope, inter = np.polyfit(rows[use], w[use] ** 2, 1)
         if slope < 0:
             tip = -inter / slope
-            if waist - params.refine_up_px <= tip <= waist + 2.0:
+            if end - params.refine_up_px <= tip <= waist + 2.0:
                 return float(tip)
     return float(waist) + 0.5
