@@ -385,16 +385,17 @@ def _refine(counts: np.ndarray, waist: int, full: float, params: SilhouetteParam
     w = counts[start: waist + 1]
     use = (w >= params.fit_lo * full) & (w <= params.fit_hi * full)
     end = waist
-    below = np.flatnonzero(w < params.waist_ratio * full)
-    if waist <= params.neck_rows and below.size:
+    if waist <= params.neck_rows:
         # Near the border a faint mirror over bright content leaves a long narrow neck under
         # the tip, lowest where the mirror widens (desktop chat-1, 8–10 rows low): the line is
         # fitted over the cap only, down to where it first stops narrowing (1 px of noise).
-        k = int(below[0])
-        while k + 1 < w.size and w[k + 1] <= w[k] + 1.0:
-            k += 1
-        end = start + k
-        use &= rows <= end
+        below = np.flatnonzero(w < params.waist_ratio * full)
+        if below.size:
+            k = int(below[0])
+            while k + 1 < w.size and w[k + 1] <= w[k] + 1.0:
+                k += 1
+            end = start + k
+            use &= rows <= end
     if use.sum() >= 3:
         slope, inter = np.polyfit(rows[use], w[use] ** 2, 1)
         if slope < 0:
