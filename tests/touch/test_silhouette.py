@@ -14,13 +14,20 @@ RADIUS = 30
 SKIN = (120, 150, 200)                           # BGR
 
 
+def finger_mask(tip_row: int) -> np.ndarray:
+    """The finger crossing the border at LEFT..RIGHT: a bar with a round cap ending at
+    `tip_row` (255 inside)."""
+    finger = np.zeros((HEIGHT, WIDTH), np.uint8)
+    cv2.rectangle(finger, (LEFT, 0), (RIGHT, tip_row - RADIUS), 255, -1)
+    cv2.circle(finger, (int(CENTRE), tip_row - RADIUS), RADIUS, 255, -1)
+    return finger
+
+
 def scene(screen: np.ndarray, tip_row: int, *, gap_rows: int = 0,
           mirror_share: float = 0.3) -> np.ndarray:
     """`screen` with a finger whose cap ends at `tip_row` and its mirror image `gap_rows`
     below it (a hover), which adds `mirror_share` of the finger's light to the screen."""
-    finger = np.zeros((HEIGHT, WIDTH), np.uint8)
-    cv2.rectangle(finger, (LEFT, 0), (RIGHT, tip_row - RADIUS), 255, -1)
-    cv2.circle(finger, (int(CENTRE), tip_row - RADIUS), RADIUS, 255, -1)
+    finger = finger_mask(tip_row)
     mirror = np.zeros_like(finger)
     flipped = finger[: tip_row + 1][::-1]
     top = tip_row + 1 + gap_rows
@@ -191,9 +198,7 @@ def test_a_waist_a_little_too_wide_beats_one_far_too_narrow_below_it() -> None:
 def near_border_scene(screen: np.ndarray, tip_row: int, mirror_top: int) -> np.ndarray:
     """A finger whose cap ends at `tip_row`, a few rows under the border row START, and the
     mirror image of its body (not of its dim cap) from `mirror_top` down."""
-    finger = np.zeros((HEIGHT, WIDTH), np.uint8)
-    cv2.rectangle(finger, (LEFT, 0), (RIGHT, tip_row - RADIUS), 255, -1)
-    cv2.circle(finger, (int(CENTRE), tip_row - RADIUS), RADIUS, 255, -1)
+    finger = finger_mask(tip_row)
     image = screen.astype(np.float32)
     image[mirror_top:, LEFT: RIGHT + 1] += 0.3 * np.array(SKIN, np.float32)
     image[finger > 0] = SKIN
@@ -237,9 +242,7 @@ def test_a_long_neck_under_a_tip_near_the_border_does_not_carry_it_down() -> Non
     1.5 rows. Fitted over the neck's rows too, it lands over 5 rows low."""
     screen = flat_screen((40, 40, 40))
     tip_row = START + 10
-    finger = np.zeros((HEIGHT, WIDTH), np.uint8)
-    cv2.rectangle(finger, (LEFT, 0), (RIGHT, tip_row - RADIUS), 255, -1)
-    cv2.circle(finger, (int(CENTRE), tip_row - RADIUS), RADIUS, 255, -1)
+    finger = finger_mask(tip_row)
     image = screen.astype(np.float32)
     mirror = 0.3 * np.array(SKIN, np.float32)
     for k, half in enumerate((6, 6, 9, 9, 9, 8, 7, 6, 5, 4)):      # the neck, row by row
