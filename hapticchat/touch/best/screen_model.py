@@ -43,6 +43,8 @@ class ScreenModel:
     map_x: tuple[np.ndarray, ...]   # per mip level k: (rows, width) float32 sample column
     map_y: tuple[np.ndarray, ...]   # per mip level k: sample row
     level: np.ndarray               # (rows, width) float32: mip level of the footprint
+    weight: tuple[np.ndarray, ...]  # per mip level k: (rows, width, 3) float32 hat weight
+    #                                 1 − |level − k| (≥ 0), one per channel
     black: tuple[np.ndarray, ...]   # per camera channel B, G, R: (rows, width) float32
     gain: tuple[tuple[np.ndarray, ...], ...]   # gain[c][j]: camera channel j per unit of
     #                                            content channel c, (rows, width) float32
@@ -65,12 +67,12 @@ class ScreenModel:
         levels, decoded to linear light after sampling); each level is sampled only on the
         rows that use it, so a small region costs little whatever the screen's size."""
         r0, r1 = max(v0, self.row0) - self.row0, max(v1, self.row0) - self.row0
-        out = np.zeros((v1 - v0, u1 - u0, 3), np.float32)
         if r1 <= r0 or u1 <= u0:
-            return out
+            return np.zeros((v1 - v0, u1 - u0, 3), np.float32)
         level = self.level[r0:r1, u0:u1]
-        # Planes and in-place products: per pixel the sums are the same, without temporaries.
-        linear = [np.zeros(level.shape, np.float32) for _ in range(3)]
+        # In-place products into one 3-channel image: per pixel the sums are the same,
+        # without temporaries.
+        linear = np.zeros((r1 - r0, u1 - u0, 3), np.float32)
         # The footprint level varies along the rows: level k weighs 1 − |level − k| (a hat).
         row_lo, row_hi = level.min(axis=1), level.max(axis=1)
         for k in range(int(np.floor(row_lo.min())), min(int(row_hi.max()) + 1, MIP_LEVELS - 1) + 1):
@@ -78,21 +80,26 @@ class ScreenModel:
             if rows.size == 0:
                 continue
             ra, rb = int(rows[0]), int(rows[-1]) + 1
-            weight = np.maximum(1.0 - np.abs(level[ra:rb] - np.float32(k)), np.float32(0.0))
             sampled = cv2.remap(content.level(k), self.map_x[k][r0 + ra: r0 + rb, u0:u1],
                                 self.map_y[k][r0 + ra: r0 + rb, u0:u1], cv2.INTER_LINEAR,
                                 borderMode=cv2.BORDER_REPLICATE)
-            for c, plane in enumerate(cv2.split(cv2.LUT(sampled, _DECODE))):
-                cv2.accumulateProduct(plane, weight, linear[c][ra:rb])
+            cv2.accumulateProduct(cv2.LUT(sampled, _DECODE),
+                                  self.weight[k][r0 + ra: r0 + rb, u0:u1], linear[ra:rb])
+        content_planes = cv2.split(linear)
         planes = []
         for j in range(3):
             camera = self.black[j][r0:r1, u0:u1].copy()
             for c in range(3):
-                cv2.accumulateProduct(self.gain[c][j][r0:r1, u0:u1], linear[c], camera)
+                cv2.accumulateProduct(self.gain[c][j][r0:r1, u0:u1], content_planes[c], camera)
             planes.append(camera)
         block = cv2.merge(planes)
         np.clip(block, 1e-6, 1.0, out=block)
-        out[v1 - v0 - (r1 - r0):] = 255.0 * cv2.pow(block, 1.0 / GAMMA)
+        block = cv2.pow(block, 1.0 / GAMMA)
+        np.multiply(block, np.float32(255.0), out=block)
+        if r1 - r0 == v1 - v0:
+            return block
+        out = np.zeros((v1 - v0, u1 - u0, 3), np.float32)    # rows above the model: none
+        out[v1 - v0 - (r1 - r0):] = block
         return out
 
 
@@ -149,6 +156,12 @@ def fit_screen_model(black: np.ndarray, red: np.ndarray, green: np.ndarray, blue
     def planes(image: np.ndarray) -> tuple[np.ndarray, ...]:
         return tuple(np.ascontiguousarray(image[..., j]) for j in range(3))
 
-    return ScreenModel(row0=row0, map_x=maps_x, map_y=maps_y, level=level.astype(np.float32),
+    level32 = level.astype(np.float32)
+    weights = []
+    for k in range(MIP_LEVELS):
+        hat = np.maximum(1.0 - np.abs(level32 - np.float32(k)), np.float32(0.0))
+        weights.append(cv2.merge([hat, hat, hat]))
+    return ScreenModel(row0=row0, map_x=maps_x, map_y=maps_y, level=level32,
+                       weight=tuple(weights),
                        black=planes(lin_black),
                        gain=tuple(planes(g) for g in (blue_gain, green_gain, red_gain)))
