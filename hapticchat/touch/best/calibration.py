@@ -47,7 +47,7 @@ class BestCalibration:
     border_a_px: float
     border_b: float
     band_rows: np.ndarray       # (rows, width) int row indices of the band, per column
-    empty_band: np.ndarray      # (rows, width, 3) the black capture's band
+    empty_band: np.ndarray      # (rows, width, 3) uint8: the black capture's band
     homography: np.ndarray      # 3×3, image (u, v, 1) → screen (x_mm, y_mm, 1)
     touch_width_mm: float
     references_used: int
@@ -109,9 +109,14 @@ def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndar
     """Up to two fingers crossing the border of `image` (BGR): by colour, or by silhouette
     when `expect` (the screen model's view of the empty screen) is given."""
     silhouette = silhouette or SilhouetteParams()
-    cols = np.arange(image.shape[1])
-    band = image[band_rows, cols[None, :]]
-    change = np.abs(band.astype(np.int16) - empty_band).mean(axis=(0, 2))
+    width = image.shape[1]
+    rows = band_rows.shape[0]
+    flat = (band_rows * width + np.arange(width)[None, :]).ravel()
+    band = np.ascontiguousarray(image).reshape(-1, 3)[flat].reshape(rows, width, 3)
+    # Per column the mean |band − empty| over its rows and channels (integer sums: exact).
+    diff = cv2.absdiff(band, empty_band).reshape(rows, width * 3)
+    sums = cv2.reduce(diff, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32S).reshape(width, 3).sum(axis=1)
+    change = sums / (3.0 * rows)
     fingers = []
     for left, right in border_segments(change, params):
         start = int(np.ceil(border_a + border_b * max(left, right) if border_b > 0
@@ -185,7 +190,7 @@ def calibrate_best(triangle: np.ndarray, white: np.ndarray, black: np.ndarray,
     if rows.min() < 0:
         raise CalibrationError("the screen's bottom border is too close to the image top; "
                                "tilt the camera down a little and calibrate again")
-    empty = black[rows, np.arange(width)[None, :]].astype(np.int16)
+    empty = black[rows, np.arange(width)[None, :]]
     height = int(black.shape[0])
 
     def by_colour(ref: ReferenceCapture, _: int) -> BestFinger | None:
