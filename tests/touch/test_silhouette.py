@@ -6,7 +6,12 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from hapticchat.touch.best.silhouette import SilhouetteParams, change_map, silhouette_tip
+from hapticchat.touch.best.silhouette import (
+    SilhouetteParams,
+    _Changes,
+    change_map,
+    silhouette_tip,
+)
 
 HEIGHT, WIDTH = 300, 200
 START, LEFT, RIGHT, CENTRE = 10, 70, 129, 99.5   # the finger crosses the border at 70..129
@@ -255,3 +260,22 @@ def test_a_long_neck_under_a_tip_near_the_border_does_not_carry_it_down() -> Non
     necked = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START,
                             SilhouetteParams(neck_rows=0))
     assert necked is not None and necked.tip_v_px > tip_row + 5.5, necked
+
+
+def test_changes_extended_chunk_by_chunk_are_those_made_at_once() -> None:
+    # The tip search takes rows in growing chunks; each extends the last (only the new rows are
+    # predicted, the blur redone across the seam). A textured screen seen with noise makes
+    # every row's change differ, so any misplaced or misblurred row shows.
+    rng = np.random.default_rng(3)
+    screen = rng.integers(0, 256, (HEIGHT, WIDTH, 3), dtype=np.uint8)
+    frame = np.clip(scene(screen, 150).astype(np.int16) + rng.integers(-20, 21, screen.shape),
+                    0, 255).astype(np.uint8)
+    for start, steps in ((START, (40, 80, 160)), (0, (1, 2, 5, HEIGHT)), (200, (30, 99, 100))):
+        seen = None
+        for rows in steps:
+            v1 = min(start + rows, HEIGHT)
+            seen = _Changes.of(frame, exact(screen), start, v1, LEFT, RIGHT + 1, 2, seen)
+            once = _Changes.of(frame, exact(screen), start, v1, LEFT, RIGHT + 1, 2)
+            assert np.array_equal(seen.change, once.change), (start, rows)
+            assert np.array_equal(seen.empty, once.empty) and np.array_equal(seen.region,
+                                                                            once.region)

@@ -102,8 +102,11 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
     # Most tips lie within the first rows under the border: the rows are taken in growing
     # chunks until the waist is found with rows to spare below it.
     rows = min(params.chunk_rows, height - start_row)
+    seen: _Changes | None = None
     while True:
-        on, clean = _silhouette(image, expect, start_row, start_row + rows, lo, hi, params)
+        seen = _Changes.of(image, expect, start_row, start_row + rows, lo, hi, params.shift_px,
+                           seen)
+        on, clean = _silhouette(seen, params)
         counts = on.sum(axis=1).astype(np.float64)
         full = float(counts[: params.top_rows].max())
         # A silhouette a few rows tall and narrower than the border crossing is the end of a
@@ -241,10 +244,52 @@ def _change(region: np.ndarray, empty: np.ndarray, shift_px: int) -> np.ndarray:
     return result
 
 
-def _silhouette(image: np.ndarray, expect: ExpectFn, v0: int, v1: int, u0: int, u1: int,
-                params: SilhouetteParams) -> tuple[np.ndarray, np.ndarray]:
-    """The finger's pixels in rows v0:v1, columns u0:u1: changed from the prediction, or in a
-    band of content between two of its edges that the frame no longer shows.
+_BLUR_RADIUS = 4     # rows of context GaussianBlur(σ = 1) takes on float images (9 taps)
+
+
+@dataclass(frozen=True, eq=False)
+class _Changes:
+    """The change from the prediction in rows v0:v1, columns u0:u1, with what it came from:
+    the frame's region and the prediction (`shift_px` rows more either side)."""
+
+    v0: int
+    v1: int
+    region: np.ndarray      # (v1 − v0, u1 − u0, 3) float32
+    empty: np.ndarray       # (v1 − v0 + 2·shift_px, u1 − u0, 3) float32
+    change: np.ndarray      # (v1 − v0, u1 − u0) float32
+
+    @staticmethod
+    def of(image: np.ndarray, expect: ExpectFn, v0: int, v1: int, u0: int, u1: int,
+           shift_px: int, previous: _Changes | None = None) -> _Changes:
+        """The changes in rows v0:v1; those of `previous` (rows v0:v, v < v1) are extended
+        rather than made again: only the new rows are predicted, and the blur is redone over
+        the rows it reaches across the seam, so the result is the same as made at once."""
+        height = image.shape[0]
+        if previous is None or previous.v0 != v0 or not previous.v1 < v1 <= height:
+            region = image[v0:v1, u0:u1].astype(np.float32)
+            empty = _expected(expect, height, v0, v1, u0, u1, shift_px)
+            return _Changes(v0, v1, region, empty, _change(region, empty, shift_px))
+        old, s = previous.v1, shift_px
+        # The prediction of rows old:v1 + s (within the image) joins the previous one's real
+        # rows v0 − s : old; rows beyond the image repeat its last.
+        top = min(old + s, height)
+        known = previous.empty[: top - (v0 - s)]
+        bottom = min(v1 + s, height)
+        fresh = expect(top, bottom, u0, u1) if bottom > top else known[:0]
+        empty = np.concatenate([known, fresh])
+        empty = np.concatenate([empty, np.repeat(empty[-1:], (v1 + s) - bottom, axis=0)])
+        region = np.concatenate([previous.region, image[old:v1, u0:u1].astype(np.float32)])
+        # Rows from `redo` on are blurred again, from unblurred changes `2 · radius` rows up.
+        redo = max(old - _BLUR_RADIUS, v0)
+        first = max(redo - _BLUR_RADIUS, v0)
+        piece = _change(region[first - v0:], empty[first - v0:], s)[redo - first:]
+        change = np.concatenate([previous.change[: redo - v0], piece])
+        return _Changes(v0, v1, region, empty, change)
+
+
+def _silhouette(seen: _Changes, params: SilhouetteParams) -> tuple[np.ndarray, np.ndarray]:
+    """The finger's pixels in the rows of `seen`: changed from the prediction, or in a band of
+    content between two of its edges that the frame no longer shows.
 
     Content of the finger's colour behind it (at grazing angles a horizontal band) leaves no
     change there, but the finger still hides the band's top and bottom edges: rows of the
@@ -252,12 +297,9 @@ def _silhouette(image: np.ndarray, expect: ExpectFn, v0: int, v1: int, u0: int, 
     than `edge_keep` of that. Between two such hidden edges of a column at most `fill_rows`
     apart, the finger covers the content. Changed runs shorter than `speck_px` along a row
     are dropped from the second mask returned."""
-    s = params.shift_px
-    region = image[v0:v1, u0:u1].astype(np.float32)
-    empty = _expected(expect, image.shape[0], v0, v1, u0, u1, s)
-    on: np.ndarray = _change(region, empty, s) >= params.change_level
-    if params.fill_rows > 0 and region.shape[0] >= 3:
-        on = _fill_hidden_bands(on, region, empty, params)
+    on: np.ndarray = seen.change >= params.change_level
+    if params.fill_rows > 0 and seen.region.shape[0] >= 3:
+        on = _fill_hidden_bands(on, seen.region, seen.empty, params)
     clean = on
     if params.speck_px > 1:
         # Runs shorter than `speck_px` along a row are noise (the prediction's error where a
@@ -397,9 +439,13 @@ def _refine(counts: np.ndarray, waist: int, full: float, params: SilhouetteParam
             end = start + k
             use &= rows <= end
     if use.sum() >= 3:
-        slope, inter = np.polyfit(rows[use], w[use] ** 2, 1)
+        # The least-squares line w² = slope · (row − mean row) + mean w², where w² = 0.
+        x = rows[use].astype(np.float64)
+        y = w[use] ** 2
+        dx = x - x.mean()
+        slope = float(dx @ (y - y.mean())) / float(dx @ dx)
         if slope < 0:
-            tip = -inter / slope
+            tip = float(x.mean()) - float(y.mean()) / slope
             if end - params.refine_up_px <= tip <= waist + 2.0:
-                return float(tip)
+                return tip
     return float(waist) + 0.5
