@@ -279,3 +279,24 @@ def test_changes_extended_chunk_by_chunk_are_those_made_at_once() -> None:
             assert np.array_equal(seen.change, once.change), (start, rows)
             assert np.array_equal(seen.empty, once.empty) and np.array_equal(seen.region,
                                                                             once.region)
+
+
+def test_a_dark_cap_changing_the_screen_faintly_is_followed_to_its_end() -> None:
+    # The cap's end, a disc of radius 20 round the tip, differs from the screen by 10 (under
+    # the change level of 12, over the faint level of 8), as a dark fingertip's underside
+    # does; the finger's sides and its mirror are bright.
+    screen = flat_screen((40, 40, 40))
+    tip_row = 150
+    image = scene(screen, tip_row)
+    disc = np.zeros((HEIGHT, WIDTH), np.uint8)
+    cv2.circle(disc, (int(CENTRE), tip_row), 20, 255, -1)
+    image[(disc > 0) & (finger_mask(tip_row) > 0)] = (50, 50, 50)
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    # The faint rows' edge blurs under the faint level a pixel inside the disc: the cap's
+    # line ends two rows high.
+    assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 2.5, found
+    # Without the faint continuation the silhouette ends where the finger's sides do.
+    short = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                           SilhouetteParams(faint_level=12.0))
+    assert short is not None and short.tip_v_px < tip_row - 6, short
+

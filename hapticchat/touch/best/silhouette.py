@@ -18,6 +18,8 @@ through a gap: the change right under the tip over that beside the finger (`mirr
 tells touch from hover. A tip just under the border has its cap above it: the finger is then
 as wide as its border crossing, and when only the cap's last rows show under the border, the
 mirror's return close below tells a touch from a finger hovering beyond the screen's edge.
+A dark cap's underside changes the view less than the finger's sides: fainter changes joined
+to the silhouette continue it down to a waist below, when they still make a cap there.
 """
 
 from __future__ import annotations
@@ -37,10 +39,25 @@ WidthRatio = Callable[[float, float, float], float]
 
 
 @dataclass(frozen=True)
+class _Tip:
+    """A waist's tip: u in the image, v in region rows (sub-pixel), the finger's width, and
+    whether v comes from the cap's w² line (else it is the waist row's middle)."""
+
+    u: float
+    v: float
+    width: float
+    fitted: bool
+
+
+@dataclass(frozen=True)
 class SilhouetteParams:
     """Thresholds of the silhouette tip."""
 
     change_level: float = 12.0      # mean |frame − predicted empty| (0–255) of a finger pixel
+    faint_level: float = 8.0        # pixels changed this much, joined to the finger, may
+    faint_rows: int = 30            # carry its waist down this many rows at most, when ...
+    faint_cap_ratio: float = 0.25   # ... they make it this share of its width there (a dark
+    #                                 cap's underside, not the faint edge of a tilted finger)
     top_rows: int = 8               # rows under the border giving the finger's full width
     min_rows: int = 3               # a finger on the screen is this many rows tall under it
     cross_ratio: float = 0.6        # or this wide a share of its border crossing
@@ -121,27 +138,29 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
         # are narrower than the finger, whose width the crossing gives.
         full = max(full, params.cross_full_ratio * (hi - lo))
         found = _first_waist(on, counts, clean, full, lo, start_row, params, width_ratio)
+        if found is not None and params.faint_level < params.change_level:
+            found = _faint_waist(seen, on, found, full, lo, start_row, params, width_ratio)
         complete = start_row + rows >= height
         if complete or (found is not None and found[0] + params.chunk_margin < rows):
             break
         rows = min(2 * rows, height - start_row)
     if found is None:
         return None             # the finger runs off the image bottom: no visible tip
-    waist, (tip_u, tip_v, finger_width) = found
-    contrast = _mirror_contrast(image, expect, tip_u, start_row + tip_v, finger_width, params)
-    return SilhouetteTip(tip_u, start_row + tip_v, finger_width, contrast, waist)
+    waist, tip = found
+    contrast = _mirror_contrast(image, expect, tip.u, start_row + tip.v, tip.width, params)
+    return SilhouetteTip(tip.u, start_row + tip.v, tip.width, contrast, waist)
 
 
 def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: float, lo: int,
                  start_row: int, params: SilhouetteParams, width_ratio: WidthRatio | None,
-                 ) -> tuple[int, tuple[float, float, float]] | None:
+                 ) -> tuple[int, _Tip] | None:
     """(waist row, its tip) of the first waist where a touching finger could end.
 
     A waist a little too wide (under `soft_width_ratio`) is kept aside: it is taken instead of
     the first good waist below it when that one is further from a touching finger's width (a
     finger seen at a tilt near the image corner, where the map is least sure of widths, looks
     a little too wide; the next waist, its mirror running off the image, far too narrow)."""
-    aside: tuple[float, int, tuple[float, float, float]] | None = None
+    aside: tuple[float, int, _Tip] | None = None
     # Waists from the silhouette without specks; the tip's place from all of it (specks under a
     # tip are mirror, the cap's last rows are narrow runs). Zeros beyond the region lower the
     # first row's mean: a cap already narrow there is a waist at the top row, a tip at the
@@ -151,13 +170,49 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
         tip = _tip_at(on, counts, waist, full, lo, params)
         if tip is None:
             continue
-        ratio = 1.0 if width_ratio is None else width_ratio(tip[0], start_row + tip[1], tip[2])
+        ratio = 1.0 if width_ratio is None else width_ratio(tip.u, start_row + tip.v, tip.width)
         off = abs(float(np.log(max(ratio, 1e-6))))   # how far from a touching finger's width
         if ratio <= params.max_width_ratio:
             return (aside[1], aside[2]) if aside is not None and aside[0] < off else (waist, tip)
         if ratio <= params.soft_width_ratio and (aside is None or off < aside[0]):
             aside = off, waist, tip
     return None if aside is None else (aside[1], aside[2])
+
+
+def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: float,
+                 lo: int, start_row: int, params: SilhouetteParams,
+                 width_ratio: WidthRatio | None) -> tuple[int, _Tip]:
+    """`found`, or the waist of the silhouette with its faint continuation below it.
+
+    A dark cap's underside, lit only by the screen, can change the view by less than
+    `change_level`: the silhouette ends rows above the tip (laptop, dark fingers on dark
+    content: 15–25 rows). Pixels changed by `faint_level`, joined to the silhouette, continue
+    it. Their waist is taken when it lies below the first (within `faint_rows`), the faint
+    silhouette is still a cap at the first (`faint_cap_ratio` of the finger's width: the faint
+    edge of a finger seen at a tilt is a thin tail that carries the tip 2–3 rows low), it does
+    not widen on the way down (it would have entered the mirror or a prediction error beside
+    it), and its cap gives a line fit."""
+    waist = found[0]
+    faint = (seen.change >= params.faint_level).astype(np.uint8)
+    count, labels = cv2.connectedComponents(faint, connectivity=8)
+    joined = np.zeros(count, bool)
+    joined[np.unique(labels[on])] = True
+    joined[0] = False                   # the background of `faint`
+    grown: np.ndarray = joined[labels] | on
+    clean = grown
+    if params.speck_px > 1:
+        clean = cv2.morphologyEx(grown.astype(np.uint8), cv2.MORPH_OPEN,
+                                 np.ones((1, params.speck_px), np.uint8)).astype(bool)
+    deeper = _first_waist(grown, grown.sum(axis=1).astype(np.float64), clean, full, lo,
+                          start_row, params, width_ratio)
+    if deeper is None or not waist < deeper[0] <= waist + params.faint_rows or \
+            not deeper[1].fitted:
+        return found
+    smooth = np.convolve(clean.sum(axis=1), np.ones(3) / 3.0, mode="same")
+    if smooth[waist] < params.faint_cap_ratio * full or \
+            smooth[waist + 1: deeper[0] + 1].max() > smooth[waist]:
+        return found
+    return deeper
 
 
 def _border_tip(on: np.ndarray, counts: np.ndarray, tall: int, cross: int, lo: int,
@@ -182,9 +237,9 @@ def _border_tip(on: np.ndarray, counts: np.ndarray, tall: int, cross: int, lo: i
 
 
 def _tip_at(on: np.ndarray, counts: np.ndarray, waist: int, full: float, lo: int,
-            params: SilhouetteParams) -> tuple[float, float, float] | None:
-    """(tip u in the image, tip v in region rows, finger width) for the waist at `waist`."""
-    tip_v = _refine(counts, waist, full, params)
+            params: SilhouetteParams) -> _Tip | None:
+    """The tip for the waist at `waist`."""
+    fitted = _refine(counts, waist, full, params)
     # The tip column: the median centre of the cap's rows (those of the w² fit), each row's
     # changed pixels within the finger above them (its centre ± half its full width). The last
     # rows alone can hold only a few pixels of a faint tip, or prediction errors beside it.
@@ -206,7 +261,8 @@ def _tip_at(on: np.ndarray, counts: np.ndarray, waist: int, full: float, lo: int
     tip_u = lo + float(np.median((inside[rows] * cols).sum(axis=1) / n[rows]))
     width = _width_above(on[max(waist - 40, 0): max(waist - 8, 1)], tip_u - lo, full,
                          params.bridge_px)
-    return tip_u, tip_v, width
+    tip_v = float(waist) + 0.5 if fitted is None else fitted
+    return _Tip(tip_u, tip_v, width, fitted is not None)
 
 
 _MEAN3 = np.full((1, 3), 1.0 / 3.0, np.float32)
@@ -420,8 +476,10 @@ def _mirror_contrast(image: np.ndarray, expect: ExpectFn, tip_u: float, tip_v: f
     return under / max(float(np.median(beside)), params.noise_floor)
 
 
-def _refine(counts: np.ndarray, waist: int, full: float, params: SilhouetteParams) -> float:
-    """The tip row (region rows, sub-pixel) where the cap's chord width reaches zero."""
+def _refine(counts: np.ndarray, waist: int, full: float,
+            params: SilhouetteParams) -> float | None:
+    """The tip row (region rows, sub-pixel) where the cap's chord width reaches zero, or None
+    when the cap's rows give no such line."""
     start = max(waist - 30, 0)
     rows = np.arange(start, waist + 1)
     w = counts[start: waist + 1]
@@ -448,4 +506,4 @@ def _refine(counts: np.ndarray, waist: int, full: float, params: SilhouetteParam
             tip = float(x.mean()) - float(y.mean()) / slope
             if end - params.refine_up_px <= tip <= waist + 2.0:
                 return tip
-    return float(waist) + 0.5
+    return None
