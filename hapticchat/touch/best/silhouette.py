@@ -55,7 +55,8 @@ class SilhouetteParams:
 
     change_level: float = 12.0      # mean |frame − predicted empty| (0–255) of a finger pixel
     faint_level: float = 8.0        # pixels changed this much, joined to the finger, may
-    faint_rows: int = 30            # carry its waist down this many rows at most, when ...
+    faint_rows: int = 30            # carry its waist down this many rows at most, more
+    faint_min: int = 2              # than this many (a blurred edge's row or two), when ...
     faint_cap_ratio: float = 0.25   # ... they make it this share of its width there (a dark
     #                                 cap's underside, not the faint edge of a tilted finger)
     top_rows: int = 8               # rows under the border giving the finger's full width
@@ -187,11 +188,15 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     A dark cap's underside, lit only by the screen, can change the view by less than
     `change_level`: the silhouette ends rows above the tip (laptop, dark fingers on dark
     content: 15–25 rows). Pixels changed by `faint_level`, joined to the silhouette, continue
-    it. Their waist is taken when it lies below the first (within `faint_rows`), the faint
-    silhouette is still a cap at the first (`faint_cap_ratio` of the finger's width: the faint
-    edge of a finger seen at a tilt is a thin tail that carries the tip 2–3 rows low), it does
-    not widen on the way down (it would have entered the mirror or a prediction error beside
-    it), and its cap gives a line fit."""
+    it. Their waist is taken when
+    - it lies more than `faint_min` rows below the first (near the border a desktop row is
+      3–4 mm, and a row or two of faint pixels is the edge's blur) and within `faint_rows`;
+    - the faint silhouette is still a cap at the first waist (`faint_cap_ratio` of the
+      finger's width: the faint edge of a finger seen at a tilt is a thin tail, and following
+      it put rendered tips 3–4 mm low);
+    - it does not widen on the way down (it would have entered the mirror, or a prediction
+      error beside the tip);
+    - and its cap gives a w² line."""
     waist = found[0]
     faint = (seen.change >= params.faint_level).astype(np.uint8)
     count, labels = cv2.connectedComponents(faint, connectivity=8)
@@ -205,7 +210,8 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
                                  np.ones((1, params.speck_px), np.uint8)).astype(bool)
     deeper = _first_waist(grown, grown.sum(axis=1).astype(np.float64), clean, full, lo,
                           start_row, params, width_ratio)
-    if deeper is None or not waist < deeper[0] <= waist + params.faint_rows or \
+    if deeper is None or \
+            not waist + params.faint_min < deeper[0] <= waist + params.faint_rows or \
             not deeper[1].fitted:
         return found
     smooth = np.convolve(clean.sum(axis=1), np.ones(3) / 3.0, mode="same")
