@@ -198,10 +198,13 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
       error beside the tip);
     - and its cap gives a w² line."""
     waist = found[0]
-    faint = (seen.change >= params.faint_level).astype(np.uint8)
-    count, labels = cv2.connectedComponents(faint, connectivity=8)
-    joined = np.zeros(count, bool)
-    joined[np.unique(labels[on])] = True
+    faint = seen.change >= params.faint_level
+    # The faint silhouette is at most this wide around the waist: most tips end here.
+    near = (faint[max(waist - 1, 0): waist + 2] | on[max(waist - 1, 0): waist + 2]).sum(axis=1)
+    if float(near.max()) < params.faint_cap_ratio * full:
+        return found
+    count, labels = cv2.connectedComponents(faint.astype(np.uint8), connectivity=8)
+    joined = np.bincount(labels[on], minlength=count) > 0
     joined[0] = False                   # the background of `faint`
     grown: np.ndarray = joined[labels] | on
     clean = grown
