@@ -199,7 +199,8 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     - and its cap gives a w² line."""
     waist = found[0]
     faint = seen.change >= params.faint_level
-    # The faint silhouette is at most this wide around the waist: most tips end here.
+    # The faint silhouette is at most this wide at the waist (the width tested last): most
+    # tips stop here, before the components are labelled.
     near = (faint[max(waist - 1, 0): waist + 2] | on[max(waist - 1, 0): waist + 2]).sum(axis=1)
     if float(near.max()) < params.faint_cap_ratio * full:
         return found
