@@ -166,7 +166,7 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
     # tip are mirror, the cap's last rows are narrow runs). Zeros beyond the region lower the
     # first row's mean: a cap already narrow there is a waist at the top row, a tip at the
     # border (measured: edge rows repeated instead, desktop seeds 1 and 2 fail 5 → 7 touches).
-    smooth = np.convolve(clean.sum(axis=1), np.ones(3) / 3.0, mode="same")
+    smooth = _smooth_widths(clean)
     for waist in _waists(smooth, full, params):
         tip = _tip_at(on, counts, waist, full, lo, params)
         if tip is None:
@@ -208,17 +208,14 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     joined = np.bincount(labels[on], minlength=count) > 0
     joined[0] = False                   # the background of `faint`
     grown: np.ndarray = joined[labels] | on
-    clean = grown
-    if params.speck_px > 1:
-        clean = cv2.morphologyEx(grown.astype(np.uint8), cv2.MORPH_OPEN,
-                                 np.ones((1, params.speck_px), np.uint8)).astype(bool)
+    clean = _without_specks(grown, params.speck_px)
     deeper = _first_waist(grown, grown.sum(axis=1).astype(np.float64), clean, full, lo,
                           start_row, params, width_ratio)
     if deeper is None or \
             not waist + params.faint_min < deeper[0] <= waist + params.faint_rows or \
             not deeper[1].fitted:
         return found
-    smooth = np.convolve(clean.sum(axis=1), np.ones(3) / 3.0, mode="same")
+    smooth = _smooth_widths(clean)
     if smooth[waist] < params.faint_cap_ratio * full or \
             smooth[waist + 1: deeper[0] + 1].max() > smooth[waist]:
         return found
@@ -366,13 +363,23 @@ def _silhouette(seen: _Changes, params: SilhouetteParams) -> tuple[np.ndarray, n
     on: np.ndarray = seen.change >= params.change_level
     if params.fill_rows > 0 and seen.region.shape[0] >= 3:
         on = _fill_hidden_bands(on, seen.region, seen.empty, params)
-    clean = on
-    if params.speck_px > 1:
-        # Runs shorter than `speck_px` along a row are noise (the prediction's error where a
-        # faint mirror lifts the change to the level), not the finger.
-        clean = cv2.morphologyEx(on.astype(np.uint8), cv2.MORPH_OPEN,
-                                 np.ones((1, params.speck_px), np.uint8)).astype(bool)
-    return on, clean
+    return on, _without_specks(on, params.speck_px)
+
+
+def _without_specks(mask: np.ndarray, speck_px: int) -> np.ndarray:
+    """`mask` without runs shorter than `speck_px` along a row: noise (the prediction's error
+    where a faint mirror lifts the change to the level), not the finger."""
+    if speck_px <= 1:
+        return mask
+    opened: np.ndarray = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN,
+                                          np.ones((1, speck_px), np.uint8)).astype(bool)
+    return opened
+
+
+def _smooth_widths(mask: np.ndarray) -> np.ndarray:
+    """The mask's width per row, a 3-row mean (zeros beyond its first and last rows)."""
+    smooth: np.ndarray = np.convolve(mask.sum(axis=1), np.ones(3) / 3.0, mode="same")
+    return smooth
 
 
 def _fill_hidden_bands(on: np.ndarray, region: np.ndarray, empty: np.ndarray,
