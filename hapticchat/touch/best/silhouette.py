@@ -389,9 +389,20 @@ def _fill_hidden_bands(on: np.ndarray, region: np.ndarray, empty: np.ndarray,
     # Rows −1 .. n of the region (the prediction has `shift_px` rows either side).
     pred = empty[s - 1: s + n + 1] if s >= 1 else np.concatenate([empty[:1], empty, empty[-1:]])
     step_pred = _vertical_step(pred)
-    seen = np.concatenate([region[:1], region, region[-1:]])
+    # Only columns with two content edges can be filled (most have none): the frame's steps
+    # are measured there alone (each column on its own).
+    edges = step_pred >= params.edge_level
+    cols = np.flatnonzero(np.count_nonzero(edges, axis=0) >= 2)
+    if cols.size == 0:
+        return on
+    picked = region[:, cols]
+    seen = np.concatenate([picked[:1], picked, picked[-1:]])
     step_seen = cv2.dilate(_vertical_step(seen), np.ones((2 * s + 1, 1), np.uint8))
-    hidden = (step_pred >= params.edge_level) & (step_seen <= params.edge_keep * step_pred)
+    hidden = edges[:, cols] & (step_seen <= params.edge_keep * step_pred[:, cols])
+    keep = np.count_nonzero(hidden, axis=0) >= 2
+    if not keep.any():
+        return on
+    cols, hidden = cols[keep], hidden[:, keep]
     # Per pixel, the nearest hidden edge of its column at or above it and at or below it.
     rows = np.arange(n)[:, None]
     above = np.maximum.accumulate(np.where(hidden, rows, -(10 ** 6)), axis=0)
@@ -401,7 +412,8 @@ def _fill_hidden_bands(on: np.ndarray, region: np.ndarray, empty: np.ndarray,
     # ... and the two edge rows themselves.
     next_inside, last_inside = np.zeros_like(inside), np.zeros_like(inside)
     next_inside[:-1], last_inside[1:] = inside[1:], inside[:-1]
-    filled: np.ndarray = on | inside | (hidden & (next_inside | last_inside))
+    filled = on.copy()
+    filled[:, cols] |= inside | (hidden & (next_inside | last_inside))
     return filled
 
 
