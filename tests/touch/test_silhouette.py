@@ -300,3 +300,20 @@ def test_a_dark_cap_changing_the_screen_faintly_is_followed_to_its_end() -> None
                            SilhouetteParams(faint_level=12.0))
     assert short is not None and short.tip_v_px < tip_row - 6, short
 
+
+
+def test_the_first_rows_taken_where_a_touch_would_end_do_not_change_the_tip() -> None:
+    # The first chunk reaches 40 rows under `touch_row`; a wrong guess, far above or below the
+    # tip or ending the chunk inside the cap, costs rows taken again or rows not needed, never
+    # a different tip.
+    rng = np.random.default_rng(5)
+    screen = rng.integers(30, 90, (HEIGHT, WIDTH, 3), dtype=np.uint8)
+    for tip_row in (60, 130, 240):
+        image = scene(screen, tip_row)
+        fixed = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+        assert fixed is not None and abs(fixed.tip_v_px - (tip_row + 0.5)) <= 1.5, fixed
+        cut = [float(tip_row - 40 + d) for d in range(-6, 3)]      # the chunk ends in the cap
+        for touch_row in [float(START), 40.0, float(tip_row), 290.0, *cut]:
+            guided = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                                    SilhouetteParams(), touch_row=touch_row)
+            assert guided == fixed, (tip_row, touch_row, guided, fixed)

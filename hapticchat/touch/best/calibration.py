@@ -124,7 +124,10 @@ def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndar
         start = int(np.ceil(border_a + border_b * max(left, right) if border_b > 0
                             else border_a + border_b * min(left, right))) + 2
         if expect is not None:
-            tip = silhouette_tip(image, expect, left, right, start, silhouette, width_ratio)
+            touch_row = None if predict_v is None else predict_v(
+                (left + right) / 2.0, float(right - left + 1))
+            tip = silhouette_tip(image, expect, left, right, start, silhouette, width_ratio,
+                                 touch_row)
             finger = None if tip is None else BestFinger(
                 float(left), float(right), tip.tip_u_px, tip.tip_v_px, tip.width_px, tip.rows,
                 tip.tip_v_px, width_px=tip.width_px, mirror_contrast=tip.mirror_contrast)

@@ -76,8 +76,11 @@ class SilhouetteParams:
     side_far: float = 1.3           # ... to this many
     noise_floor: float = 1.0        # the smallest change beside the finger taken as noise
     shift_px: int = 2               # vertical tolerance of the prediction
-    chunk_rows: int = 96            # rows under the border examined first
-    chunk_margin: int = 24          # rows the waist must leave below it in a chunk
+    chunk_rows: int = 96            # rows under the border examined first, unless ...
+    chunk_slack: int = 16           # ... the row where a touching finger that wide ends is
+    #                                 known: then down to this many rows under it, plus the
+    chunk_margin: int = 24          # rows the waist must leave below it in a chunk,
+    chunk_min_rows: int = 40        # and at least this many
     cap_rows: int = 8               # over this many rows above its end a cap is ...
     cap_ratio: float = 0.65         # ... on average narrower than this share of the width
     edge_level: float = 16.0        # a content edge: rows 2 apart differ by this much (0–255)
@@ -107,19 +110,25 @@ class SilhouetteTip:
 
 def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
                    start_row: int, params: SilhouetteParams,
-                   width_ratio: WidthRatio | None = None) -> SilhouetteTip | None:
+                   width_ratio: WidthRatio | None = None,
+                   touch_row: float | None = None) -> SilhouetteTip | None:
     """The tip of the finger crossing the border at columns left..right, from `start_row` down.
 
     `width_ratio(tip_u, tip_v, width_px)` (the calibration knows how wide a touching finger
     looks at each row) rules out a waist where a touching finger would look much narrower than
-    the finger does: the search goes on below it (`_first_waist`)."""
+    the finger does: the search goes on below it (`_first_waist`). `touch_row`, the image row
+    where a touching finger as wide as the crossing has its tip, sizes the first rows taken."""
     height, width = image.shape[:2]
     lo, hi = max(left, 0), min(right + 1, width)
     if start_row >= height - 4 or hi - lo < 5:
         return None
-    # Most tips lie within the first rows under the border: the rows are taken in growing
-    # chunks until the waist is found with rows to spare below it.
-    rows = min(params.chunk_rows, height - start_row)
+    # The rows are taken in growing chunks until the waist is found with rows to spare below
+    # it; the first chunk reaches a little below where a touching finger this wide would end
+    # (measured: 95 % of tips lie within 15 rows under it), or takes `chunk_rows`.
+    first = params.chunk_rows if touch_row is None else max(
+        params.chunk_min_rows,
+        int(np.ceil(touch_row)) - start_row + params.chunk_slack + params.chunk_margin)
+    rows = min(first, height - start_row)
     seen: _Changes | None = None
     while True:
         seen = _Changes.of(image, expect, start_row, start_row + rows, lo, hi, params.shift_px,
