@@ -301,7 +301,6 @@ def test_a_dark_cap_changing_the_screen_faintly_is_followed_to_its_end() -> None
     assert short is not None and short.tip_v_px < tip_row - 6, short
 
 
-
 def test_the_first_rows_taken_where_a_touch_would_end_do_not_change_the_tip() -> None:
     # The first chunk reaches 40 rows under `touch_row`; a wrong guess, far above or below the
     # tip or ending the chunk inside the cap, costs rows taken again or rows not needed, never
