@@ -100,6 +100,16 @@ def _band(a: float, b: float, width: int, params: FingerParams) -> np.ndarray:
     return result
 
 
+def _band_pixels(image: np.ndarray, band_rows: np.ndarray) -> np.ndarray:
+    """(rows, width, 3): per column the pixels of `image` at its band rows (all inside it)."""
+    # A nearest-pixel remap at whole coordinates: exact, an eighth of the time of numpy's
+    # fancy indexing.
+    columns = np.broadcast_to(np.arange(image.shape[1], dtype=np.float32), band_rows.shape)
+    band: np.ndarray = cv2.remap(image, columns, band_rows.astype(np.float32),
+                                 cv2.INTER_NEAREST)
+    return band
+
+
 def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndarray,
                    border_a: float, border_b: float, params: FingerParams,
                    predict_v: Callable[[float, float], float] | None = None,
@@ -111,10 +121,7 @@ def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndar
     silhouette = silhouette or SilhouetteParams()
     width = image.shape[1]
     rows = band_rows.shape[0]
-    # The band's pixels, gathered by a nearest-pixel remap at whole coordinates (exact; an
-    # eighth of the time of numpy's fancy indexing).
-    band = cv2.remap(image, np.broadcast_to(np.arange(width, dtype=np.float32), band_rows.shape),
-                     band_rows.astype(np.float32), cv2.INTER_NEAREST)
+    band = _band_pixels(image, band_rows)
     # Per column the mean |band − empty| over its rows and channels (integer sums: exact).
     diff = cv2.absdiff(band, empty_band).reshape(rows, width * 3)
     sums = cv2.reduce(diff, 0, cv2.REDUCE_SUM, dtype=cv2.CV_32S).reshape(width, 3).sum(axis=1)
@@ -195,7 +202,7 @@ def calibrate_best(triangle: np.ndarray, white: np.ndarray, black: np.ndarray,
     if rows.min() < 0:
         raise CalibrationError("the screen's bottom border is too close to the image top; "
                                "tilt the camera down a little and calibrate again")
-    empty = black[rows, np.arange(width)[None, :]]
+    empty = _band_pixels(black, rows)
     height = int(black.shape[0])
 
     def by_colour(ref: ReferenceCapture, _: int) -> BestFinger | None:
