@@ -262,6 +262,29 @@ def test_a_long_neck_under_a_tip_near_the_border_does_not_carry_it_down() -> Non
     assert necked is not None and necked.tip_v_px > tip_row + 5.5, necked
 
 
+def test_a_mirror_mostly_hidden_by_bright_content_ends_the_waist_where_it_rises() -> None:
+    """Under the tip the mirror shows for 5 rows only, a little wider than the junction (by
+    about 0.12 of the finger's width: under the full rise), then a bright band hides it for 10
+    rows: the tip is where the cap ends. With the full rise alone the waist goes on to the
+    band."""
+    screen = flat_screen((40, 40, 40))
+    tip_row = 90
+    finger = finger_mask(tip_row)
+    image = screen.astype(np.float32)
+    mirror = 0.3 * np.array(SKIN, np.float32)
+    c = int(CENTRE)
+    image[tip_row + 1: tip_row + 3, c - 2: c + 2] += mirror      # the junction, 4 px wide
+    image[tip_row + 3: tip_row + 8, c - 9: c + 9] += mirror      # the mirror's visible rows
+    image[tip_row + 18:, LEFT: RIGHT + 1] += mirror              # below the bright band
+    image[finger > 0] = SKIN
+    seen = np.clip(image, 0, 255).astype(np.uint8)
+    found = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
+    full_rise_only = SilhouetteParams(soft_rise_ratio=SilhouetteParams().rise_ratio)
+    carried = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START, full_rise_only)
+    assert carried is not None and carried.tip_v_px > tip_row + 5.5, carried
+
+
 def test_changes_extended_chunk_by_chunk_are_those_made_at_once() -> None:
     # The tip search takes rows in growing chunks; each extends the last (only the new rows are
     # predicted, the blur redone across the seam). A textured screen seen with noise makes
@@ -282,14 +305,15 @@ def test_changes_extended_chunk_by_chunk_are_those_made_at_once() -> None:
 
 
 def test_a_dark_cap_changing_the_screen_faintly_is_followed_to_its_end() -> None:
-    # The cap's end, a disc of radius 20 round the tip, differs from the screen by 10 (under
+    # The cap's end, a disc of radius 24 round the tip, differs from the screen by 10 (under
     # the change level of 12, over the faint level of 8), as a dark fingertip's underside
-    # does; the finger's sides and its mirror are bright.
+    # does (laptop user 9: 6–11 over the cap's last 20 rows); the finger's sides and its
+    # mirror are bright. (A faint tail of only a few rows is not followed: `faint_min`.)
     screen = flat_screen((40, 40, 40))
     tip_row = 150
     image = scene(screen, tip_row)
     disc = np.zeros((HEIGHT, WIDTH), np.uint8)
-    cv2.circle(disc, (int(CENTRE), tip_row), 20, 255, -1)
+    cv2.circle(disc, (int(CENTRE), tip_row), 24, 255, -1)
     image[(disc > 0) & (finger_mask(tip_row) > 0)] = (50, 50, 50)
     found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
     # The faint rows' edge blurs under the faint level a pixel inside the disc: the cap's

@@ -56,14 +56,15 @@ class SilhouetteParams:
     change_level: float = 12.0      # mean |frame − predicted empty| (0–255) of a finger pixel
     faint_level: float = 8.0        # pixels changed this much, joined to the finger, may
     faint_rows: int = 30            # carry its waist down this many rows at most, more
-    faint_min: int = 2              # than this many (a blurred edge's row or two), when ...
+    faint_min: int = 4              # than this many (a blurred edge's few rows), when ...
     faint_cap_ratio: float = 0.25   # ... they make it this share of its width there (a dark
     #                                 cap's underside, not the faint edge of a tilted finger)
     top_rows: int = 8               # rows under the border giving the finger's full width
     min_rows: int = 3               # a finger on the screen is this many rows tall under it
     cross_ratio: float = 0.6        # or this wide a share of its border crossing
     waist_ratio: float = 0.4        # the cap has begun where the width is below this share
-    rise_ratio: float = 0.15        # the mirror has begun where the width rises by this share
+    rise_ratio: float = 0.15        # the mirror has begun where the width rises by this share,
+    soft_rise_ratio: float = 0.11   # or by this share when the cap above gives a w² line
     fit_lo: float = 0.15            # w² is fitted where w/width lies within [fit_lo, fit_hi]
     fit_hi: float = 0.75
     refine_up_px: float = 12.0      # the fitted cap end may lie this far above the waist
@@ -176,9 +177,9 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
     # first row's mean: a cap already narrow there is a waist at the top row, a tip at the
     # border (measured: edge rows repeated instead, desktop seeds 1 and 2 fail 5 → 7 touches).
     smooth = _smooth_widths(clean)
-    for waist in _waists(smooth, full, params):
+    for waist, soft in _waists(smooth, full, params):
         tip = _tip_at(on, counts, waist, full, lo, params)
-        if tip is None:
+        if tip is None or (soft and not tip.fitted):
             continue
         ratio = 1.0 if width_ratio is None else width_ratio(tip.u, start_row + tip.v, tip.width)
         off = abs(float(np.log(max(ratio, 1e-6))))   # how far from a touching finger's width
@@ -199,7 +200,8 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     content: 15–25 rows). Pixels changed by `faint_level`, joined to the silhouette, continue
     it. Their waist is taken when
     - it lies more than `faint_min` rows below the first (near the border a desktop row is
-      3–4 mm, and a row or two of faint pixels is the edge's blur) and within `faint_rows`;
+      3–4 mm, and a few rows of faint pixels are the edge's blur or a faint mirror: a tilted
+      camera's tip went 5 rows low, 4.9 → 15.7 mm, with 2) and within `faint_rows`;
     - the faint silhouette is still a cap at the first waist (`faint_cap_ratio` of the
       finger's width: the faint edge of a finger seen at a tilt is a thin tail, and following
       it put rendered tips 3–4 mm low);
@@ -453,32 +455,65 @@ def _width_above(rows: np.ndarray, centre: float, full: float, bridge_px: int) -
     return float(np.median(widths)) if widths.size else full
 
 
-def _waists(smooth: np.ndarray, full: float, params: SilhouetteParams) -> Iterator[int]:
-    """Rows, top down, where the silhouette narrows to a round cap's end: below `waist_ratio`
-    of the full width, lowest before it widens again (the mirror), and reached gradually (a
-    band of content that happens to match the finger makes the width drop within a row or two,
-    with the full width just above: that is not the cap, and the search goes on below it)."""
+def _waists(smooth: np.ndarray, full: float,
+            params: SilhouetteParams) -> Iterator[tuple[int, bool]]:
+    """(row, soft), top down, where the silhouette narrows to a round cap's end: below
+    `waist_ratio` of the full width, lowest before it widens again (the mirror), and reached
+    gradually (a band of content that happens to match the finger makes the width drop within
+    a row or two, with the full width just above: that is not the cap, and the search goes on
+    below it).
+
+    The mirror has begun where the width rises by `rise_ratio` of the full width. A rise by
+    `soft_rise_ratio` may be a mirror too, most of it hidden by bright content (desktop chat-1:
+    the waist went on 8–10 rows to where the content darkens) or a wiggle of the width inside
+    a finger over busy content: the row where the width is lowest before it comes first,
+    marked soft (the caller takes it only when its cap gives a w² line), then the row before
+    the full rise."""
     row = 0
     while True:
         below = np.flatnonzero(smooth[row:] < params.waist_ratio * full)
         if below.size == 0:
             return
         first = row + int(below[0])
-        end, lowest = first, smooth[first]
-        while end + 1 < smooth.size and smooth[end + 1] <= lowest + params.rise_ratio * full:
-            end += 1
-            lowest = min(lowest, smooth[end])
-        waist = first + int(np.flatnonzero(smooth[first: end + 1] <= lowest + 1e-9)[0])
-        # A tip just under the border has its cap above it: nothing to test.
-        shoulder = smooth[max(waist - params.cap_rows, 0): waist]
-        if waist < params.top_rows + params.cap_rows or \
-                float(shoulder.mean()) <= params.cap_ratio * full:
-            yield waist
+        # The top row's mean counts a zero row above the region (so a cap already narrow there
+        # is a waist at the top row, a tip at the border); the rise from it to the second row
+        # is that zero, not the mirror (measured: 11 desktop seed-0 tips 8–9 mm high with the
+        # soft rise, 2 with the full one).
+        floor = float(max(smooth[0], smooth[1])) if first == 0 and smooth.size > 1 else \
+            float(smooth[first])
+        soft_end, soft_low = _before_rise(smooth, first, floor, params.soft_rise_ratio * full)
+        end, lowest = _before_rise(smooth, first, floor, params.rise_ratio * full)
+        soft_waist = _lowest_row(smooth, first, soft_end, soft_low)
+        waist = _lowest_row(smooth, first, end, lowest)
+        for candidate, soft in ((soft_waist, True), (waist, False)):
+            if soft and soft_waist == waist:
+                continue
+            # A tip just under the border has its cap above it: nothing to test.
+            shoulder = smooth[max(candidate - params.cap_rows, 0): candidate]
+            if candidate < params.top_rows + params.cap_rows or \
+                    float(shoulder.mean()) <= params.cap_ratio * full:
+                yield candidate, soft
         # Past this waist: the search goes on where the full width is back.
         back = np.flatnonzero(smooth[end + 1:] >= params.waist_ratio * full)
         if back.size == 0:
             return
         row = end + 1 + int(back[0])
+
+
+def _before_rise(smooth: np.ndarray, first: int, floor: float,
+                 rise: float) -> tuple[int, float]:
+    """(last row, lowest width) of the rows from `first` on before the width rises by `rise`
+    over the lowest so far (`floor` at first)."""
+    end, lowest = first, floor
+    while end + 1 < smooth.size and smooth[end + 1] <= lowest + rise:
+        end += 1
+        lowest = min(lowest, float(smooth[end]))
+    return end, lowest
+
+
+def _lowest_row(smooth: np.ndarray, first: int, end: int, lowest: float) -> int:
+    """The first row of first..end at the lowest width (or under it: the top row)."""
+    return first + int(np.flatnonzero(smooth[first: end + 1] <= lowest + 1e-9)[0])
 
 
 def _mirror_contrast(image: np.ndarray, expect: ExpectFn, tip_u: float, tip_v: float,
