@@ -138,8 +138,10 @@ def test_specks_under_a_tip_with_a_faint_mirror_do_not_carry_it_down() -> None:
         image[150 + k, LEFT + 2 + (k % 2) * 2: LEFT + 2 + 4 * ((30 - k) // 2): 4] = 125
     found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
     assert found is not None and abs(found.tip_v_px - 150.5) <= 2.0, found
+    # With the specks kept (and the cap's first run of rows not fitted on its own, which
+    # also guards against them) the waist follows them down.
     specks_kept = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
-                                 SilhouetteParams(speck_px=1))
+                                 SilhouetteParams(speck_px=1, run_reach_px=-1000.0))
     assert specks_kept is not None and specks_kept.tip_v_px > 160.0, specks_kept
 
 
@@ -265,8 +267,8 @@ def test_a_long_neck_under_a_tip_near_the_border_does_not_carry_it_down() -> Non
 def test_a_mirror_mostly_hidden_by_bright_content_ends_the_waist_where_it_rises() -> None:
     """Under the tip the mirror shows for 5 rows only, a little wider than the junction (by
     about 0.12 of the finger's width: under the full rise), then a bright band hides it for 10
-    rows: the tip is where the cap ends. With the full rise alone the waist goes on to the
-    band."""
+    rows: the tip is where the cap ends. With the full rise alone (and the cap's first run of
+    rows not fitted on its own, which also finds this tip) the waist goes on to the band."""
     screen = flat_screen((40, 40, 40))
     tip_row = 90
     finger = finger_mask(tip_row)
@@ -280,9 +282,31 @@ def test_a_mirror_mostly_hidden_by_bright_content_ends_the_waist_where_it_rises(
     seen = np.clip(image, 0, 255).astype(np.uint8)
     found = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
     assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
-    full_rise_only = SilhouetteParams(soft_rise_ratio=SilhouetteParams().rise_ratio)
+    full_rise_only = SilhouetteParams(soft_rise_ratio=SilhouetteParams().rise_ratio,
+                                      run_reach_px=-1000.0)
     carried = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START, full_rise_only)
     assert carried is not None and carried.tip_v_px > tip_row + 5.5, carried
+
+
+def test_prediction_errors_under_the_tip_do_not_pull_its_line_down() -> None:
+    """Under the cap's end a narrow neck of prediction error, then a patch 12 px wide for 6 rows
+    (a rise under the soft one, inside the w² fit's band), then nothing: the tip is where the
+    cap's own line ends, within 1.5 rows. With the patch's rows in the line too, 6.7 rows low."""
+    screen = flat_screen((40, 40, 40))
+    tip_row = 120
+    finger = finger_mask(tip_row)
+    image = screen.astype(np.float32)
+    error = np.array((30.0, 30.0, 30.0), np.float32)     # the content mispredicted by 30
+    c = int(CENTRE)
+    image[tip_row + 1: tip_row + 4, c - 3: c + 3] += error
+    image[tip_row + 4: tip_row + 10, c - 2: c + 10] += error
+    image[finger > 0] = SKIN
+    seen = np.clip(image, 0, 255).astype(np.uint8)
+    found = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
+    one_line = SilhouetteParams(run_reach_px=-1000.0)    # the first run's line never taken
+    pulled = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START, one_line)
+    assert pulled is not None and pulled.tip_v_px > tip_row + 5.5, pulled
 
 
 def test_changes_extended_chunk_by_chunk_are_those_made_at_once() -> None:

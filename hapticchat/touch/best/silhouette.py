@@ -67,6 +67,8 @@ class SilhouetteParams:
     soft_rise_ratio: float = 0.11   # or by this share when the cap above gives a w² line
     fit_lo: float = 0.15            # w² is fitted where w/width lies within [fit_lo, fit_hi]
     fit_hi: float = 0.75
+    run_slack_px: float = 2.0       # a cap's line over its first run of rows in the band ends
+    run_reach_px: float = 4.0       # within this far above or below the run's last row
     refine_up_px: float = 12.0      # the fitted cap end may lie this far above the waist
     neck_rows: int = 20             # a waist this near the border: the fit ends where the cap
     #                                 first stops narrowing (the neck of a faint mirror)
@@ -205,9 +207,11 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     - the faint silhouette is still a cap at the first waist (`faint_cap_ratio` of the
       finger's width: the faint edge of a finger seen at a tilt is a thin tail, and following
       it put rendered tips 3–4 mm low);
-    - it does not widen on the way down (it would have entered the mirror, or a prediction
-      error beside the tip);
-    - and its cap gives a w² line."""
+    - and it does not widen on the way down (it would have entered the mirror, or a prediction
+      error beside the tip).
+    Its cap need not give a w² line: a finger whose lower part matches the content shows its
+    cap faintly all the way (laptop chat-1 at image (384, 500), 12–14 mm high on every seed
+    while a line was required)."""
     waist = found[0]
     faint = seen.change >= params.faint_level
     # The faint silhouette is at most this wide at the waist (the width tested last): most
@@ -222,9 +226,7 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     clean = _without_specks(grown, params.speck_px)
     deeper = _first_waist(grown, grown.sum(axis=1).astype(np.float64), clean, full, lo,
                           start_row, params, width_ratio)
-    if deeper is None or \
-            not waist + params.faint_min < deeper[0] <= waist + params.faint_rows or \
-            not deeper[1].fitted:
+    if deeper is None or not waist + params.faint_min < deeper[0] <= waist + params.faint_rows:
         return found
     smooth = _smooth_widths(clean)
     if smooth[waist] < params.faint_cap_ratio * full or \
@@ -569,14 +571,34 @@ def _refine(counts: np.ndarray, waist: int, full: float,
                 k += 1
             end = start + k
             use &= rows <= end
-    if use.sum() >= 3:
-        # The least-squares line w² = slope · (row − mean row) + mean w², where w² = 0.
-        x = rows[use].astype(np.float64)
-        y = w[use] ** 2
-        dx = x - x.mean()
-        slope = float(dx @ (y - y.mean())) / float(dx @ dx)
-        if slope < 0:
-            tip = float(x.mean()) - float(y.mean()) / slope
-            if end - params.refine_up_px <= tip <= waist + 2.0:
+    if use.sum() < 3:
+        return None
+    idx = np.flatnonzero(use)
+    breaks = np.flatnonzero(np.diff(idx) > 1)
+    if breaks.size:
+        # The widths in the band break off and come back lower down (a faint mirror's return,
+        # or prediction errors under the tip, too small a rise to end the waist: laptop
+        # chat-1, 12–17 mm low): the cap is the first run, when its line ends by its last row.
+        run, later = idx[: breaks[0] + 1], idx[breaks[0] + 1:]
+        if run.size >= 3 and later.size >= 2:
+            tip = _line_zero(rows[run], w[run])
+            last = float(rows[run[-1]])
+            if tip is not None and last - params.run_slack_px <= tip <= \
+                    min(last + params.run_reach_px, float(rows[later[0]])):
                 return tip
+    tip = _line_zero(rows[use], w[use])
+    if tip is not None and end - params.refine_up_px <= tip <= waist + 2.0:
+        return tip
     return None
+
+
+def _line_zero(rows: np.ndarray, w: np.ndarray) -> float | None:
+    """The row where the least-squares line w² = slope · (row − mean row) + mean w² reaches
+    zero, when it falls."""
+    x = rows.astype(np.float64)
+    y = w.astype(np.float64) ** 2
+    dx = x - x.mean()
+    slope = float(dx @ (y - y.mean())) / float(dx @ dx)
+    if slope >= 0:
+        return None
+    return float(x.mean()) - float(y.mean()) / slope
