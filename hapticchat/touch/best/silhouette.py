@@ -9,15 +9,18 @@ changed pixels form the finger's silhouette (its waists are looked for without s
 runs of a pixel or two): constant width, then the rounded cap narrowing to the contact point,
 then (for a touch) the mirror's cap widening again right under it. The tip is that waist: the
 first row where the width falls below `waist_ratio` of the finger's width and reaches its
-minimum before it widens again, reached gradually (a band of content of the finger's colour
-behind it makes an abrupt dip instead) and where a touching finger that wide could end (the
-caller's `width_ratio`). Near a round cap the chord width w obeys w² ∝ (v_tip − v), so the tip
-row is refined to a fraction of a pixel by a line fitted to w² over the cap's lower rows. Under
-a touching tip the mirror changes the screen; under a hovering one the unchanged screen shows
-through a gap: the change right under the tip over that beside the finger (`mirror_contrast`)
-tells touch from hover. A tip just under the border has its cap above it: the finger is then
-as wide as its border crossing, and when only the cap's last rows show under the border, the
-mirror's return close below tells a touch from a finger hovering beyond the screen's edge.
+minimum before it widens again (by `rise_ratio`, or by `soft_rise_ratio` when the cap above
+gives a w² line: a mirror mostly hidden by bright content), reached gradually (a band of
+content of the finger's colour behind it makes an abrupt dip instead) and where a touching
+finger that wide could end (the caller's `width_ratio`). Near a round cap the chord width w
+obeys w² ∝ (v_tip − v), so the tip row is refined to a fraction of a pixel by a line fitted to
+w² over the cap's lower rows (over their first run alone when the widths break off and come
+back lower down: prediction errors under the tip). Under a touching tip the mirror changes the
+screen; under a hovering one the unchanged screen shows through a gap: the change right under
+the tip over that beside the finger (`mirror_contrast`) tells touch from hover. A tip just under
+the border has its cap above it: the finger is then as wide as its border crossing, and when
+only the cap's last rows show under the border, the mirror's return close below tells a touch
+from a finger hovering beyond the screen's edge.
 A dark cap's underside changes the view less than the finger's sides: fainter changes joined
 to the silhouette continue it down to a waist below, when they still make a cap there.
 """
