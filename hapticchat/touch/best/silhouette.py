@@ -206,7 +206,7 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     it. Their waist is taken when
     - it lies more than `faint_min` rows below the first (near the border a desktop row is
       3–4 mm, and a few rows of faint pixels are the edge's blur or a faint mirror: a tilted
-      camera's tip went 5 rows low, 4.9 → 15.7 mm, with 2) and within `faint_rows`;
+      camera's tip went 5 rows low, 4.4 → 15.7 mm, with 2) and within `faint_rows`;
     - the faint silhouette is still a cap at the first waist (`faint_cap_ratio` of the
       finger's width: the faint edge of a finger seen at a tilt is a thin tail, and following
       it put rendered tips 3–4 mm low);
