@@ -138,10 +138,11 @@ def test_specks_under_a_tip_with_a_faint_mirror_do_not_carry_it_down() -> None:
         image[150 + k, LEFT + 2 + (k % 2) * 2: LEFT + 2 + 4 * ((30 - k) // 2): 4] = 125
     found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
     assert found is not None and abs(found.tip_v_px - 150.5) <= 2.0, found
-    # With the specks kept (and the cap's first run of rows not fitted on its own, which
-    # also guards against them) the waist follows them down.
-    specks_kept = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
-                                 SilhouetteParams(speck_px=1, run_reach_px=-1000.0))
+    # With the specks kept (and neither the soft rise nor the cap's first run of rows fitted
+    # on its own, which also guard against them) the waist follows them down.
+    unguarded = SilhouetteParams(speck_px=1, run_reach_px=-1000.0,
+                                 soft_rise_ratio=SilhouetteParams().rise_ratio)
+    specks_kept = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, unguarded)
     assert specks_kept is not None and specks_kept.tip_v_px > 160.0, specks_kept
 
 
@@ -290,8 +291,9 @@ def test_a_mirror_mostly_hidden_by_bright_content_ends_the_waist_where_it_rises(
 
 def test_prediction_errors_under_the_tip_do_not_pull_its_line_down() -> None:
     """Under the cap's end a narrow neck of prediction error, then a patch 12 px wide for 6 rows
-    (a rise under the soft one, inside the w² fit's band), then nothing: the tip is where the
-    cap's own line ends, within 1.5 rows. With the patch's rows in the line too, 6.7 rows low."""
+    (a rise under the full one, inside the w² fit's band), then nothing: the tip is where the
+    cap's own line ends, within 1.5 rows. With the patch's rows in the line too (and the soft
+    rise, which also ends the waist at the neck, off), 6.7 rows low."""
     screen = flat_screen((40, 40, 40))
     tip_row = 120
     finger = finger_mask(tip_row)
@@ -304,7 +306,8 @@ def test_prediction_errors_under_the_tip_do_not_pull_its_line_down() -> None:
     seen = np.clip(image, 0, 255).astype(np.uint8)
     found = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
     assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
-    one_line = SilhouetteParams(run_reach_px=-1000.0)    # the first run's line never taken
+    one_line = SilhouetteParams(run_reach_px=-1000.0,    # the first run's line never taken
+                                soft_rise_ratio=SilhouetteParams().rise_ratio)
     pulled = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START, one_line)
     assert pulled is not None and pulled.tip_v_px > tip_row + 5.5, pulled
 

@@ -67,7 +67,7 @@ class SilhouetteParams:
     cross_ratio: float = 0.6        # or this wide a share of its border crossing
     waist_ratio: float = 0.4        # the cap has begun where the width is below this share
     rise_ratio: float = 0.15        # the mirror has begun where the width rises by this share,
-    soft_rise_ratio: float = 0.11   # or by this share when the cap above gives a w² line
+    soft_rise_ratio: float = 0.06   # or by this share when the cap above gives a w² line
     fit_lo: float = 0.15            # w² is fitted where w/width lies within [fit_lo, fit_hi]
     fit_hi: float = 0.75
     run_slack_px: float = 2.0       # a cap's line over its first run of rows in the band ends
@@ -482,8 +482,8 @@ def _waists(smooth: np.ndarray, full: float,
         first = row + int(below[0])
         # The top row's mean counts a zero row above the region (so a cap already narrow there
         # is a waist at the top row, a tip at the border); the rise from it to the second row
-        # is that zero, not the mirror (measured: 11 desktop seed-0 tips 8–9 mm high with the
-        # soft rise, 2 with the full one).
+        # is that zero, not the mirror (measured: 11 desktop seed-0 tips 8–9 mm high with a
+        # soft rise of 0.11, 2 with the full one).
         floor = float(max(smooth[0], smooth[1])) if first == 0 and smooth.size > 1 else \
             float(smooth[first])
         soft_end, soft_low = _before_rise(smooth, first, floor, params.soft_rise_ratio * full)
