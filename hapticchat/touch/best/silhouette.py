@@ -487,7 +487,9 @@ def _waists(smooth: np.ndarray, full: float,
         floor = float(max(smooth[0], smooth[1])) if first == 0 and smooth.size > 1 else \
             float(smooth[first])
         soft_end, soft_low = _before_rise(smooth, first, floor, params.soft_rise_ratio * full)
-        end, lowest = _before_rise(smooth, first, floor, params.rise_ratio * full)
+        # Every row before the soft rise is also before the full one, with the same lowest
+        # width: the full rise is looked for from there on.
+        end, lowest = _before_rise(smooth, soft_end, soft_low, params.rise_ratio * full)
         soft_waist = _lowest_row(smooth, first, soft_end, soft_low)
         waist = _lowest_row(smooth, first, end, lowest)
         for candidate, soft in ((soft_waist, True), (waist, False)):
@@ -508,7 +510,7 @@ def _waists(smooth: np.ndarray, full: float,
 def _before_rise(smooth: np.ndarray, first: int, floor: float,
                  rise: float) -> tuple[int, float]:
     """(last row, lowest width) of the rows from `first` on before the width rises by `rise`
-    over the lowest so far (`floor` at first)."""
+    over the lowest so far (`floor` up to `first`)."""
     end, lowest = first, floor
     while end + 1 < smooth.size and smooth[end + 1] <= lowest + rise:
         end += 1
