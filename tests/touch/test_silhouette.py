@@ -103,6 +103,25 @@ def test_content_of_the_finger_colour_shaped_like_its_cap_is_filled_by_its_hidde
     assert unfilled is not None and unfilled.tip_v_px < 85, unfilled
 
 
+def test_a_hole_in_the_finger_where_it_matches_the_screen_is_no_cap() -> None:
+    """The finger's middle has the screen's shade over rows 60–104 (a triangle widening down
+    to 38 of its 60 px, then a straight end): no change there, so the width narrows like a
+    cap and widens again. The finger's sides, 11 px or more, enclose that hole: it is filled
+    and the tip is found at the cap's end. Without the filling, the hole is taken for the
+    tip."""
+    screen = flat_screen((40, 40, 40))
+    tip_row = 200
+    image = scene(screen, tip_row)
+    hole = np.array([[CENTRE, 60], [CENTRE + 19, 100], [CENTRE + 19, 104],
+                     [CENTRE - 19, 104], [CENTRE - 19, 100]], np.int32)
+    cv2.fillPoly(image, [hole], (40, 40, 40))
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
+    unfilled = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                              SilhouetteParams(hole_wall_px=0))
+    assert unfilled is not None and unfilled.tip_v_px < 110, unfilled
+
+
 def test_prediction_errors_beside_the_tip_do_not_pull_its_column() -> None:
     """A streak the prediction misses (content it places badly) runs at the crossing's left
     edge through the tip's rows: the tip column is the cap's own centre all the same."""

@@ -1,26 +1,26 @@
 """The fingertip from the finger's silhouette against the predicted empty screen.
 
 When the displayed image is known, the screen model predicts what the camera would see without a
-finger, so every pixel the finger (or its mirror image in the glass) covers is a change from
-that prediction, whatever the finger's shade or nail colour. Where the content behind it has the
-finger's colour there is no change, but the finger still hides that content's edges, and the
-rows between two hidden edges are filled in. Row by row inside the finger's border crossing, the
-changed pixels form the finger's silhouette (its waists are looked for without specks of noise,
-runs of a pixel or two): constant width, then the rounded cap narrowing to the contact point,
-then (for a touch) the mirror's cap widening again right under it. The tip is that waist: the
-first row where the width falls below `waist_ratio` of the finger's width and reaches its
-minimum before it widens again (by `rise_ratio`, or by `soft_rise_ratio` when the cap above
-gives a w² line: a mirror mostly hidden by bright content), reached gradually (a band of
-content of the finger's colour behind it makes an abrupt dip instead) and where a touching
-finger that wide could end (the caller's `width_ratio`). Near a round cap the chord width w
-obeys w² ∝ (v_tip − v), so the tip row is refined to a fraction of a pixel by a line fitted to
-w² over the cap's lower rows (over their first run alone when the widths break off and come
-back lower down: prediction errors under the tip). Under a touching tip the mirror changes the
-screen; under a hovering one the unchanged screen shows through a gap: the change right under
-the tip over that beside the finger (`mirror_contrast`) tells touch from hover. A tip just under
-the border has its cap above it: the finger is then as wide as its border crossing, and when
-only the cap's last rows show under the border, the mirror's return close below tells a touch
-from a finger hovering beyond the screen's edge.
+finger, so every pixel the finger (or its mirror image in the glass) covers is a change from that
+prediction, whatever the finger's shade or nail colour. Where the content behind it has the
+finger's colour there is no change, but the finger still hides that content's edges, and the rows
+between two hidden edges are filled in, as are the holes it leaves inside the finger. Row by row
+inside the finger's border crossing, the changed pixels form the finger's silhouette (its waists
+are looked for without specks of noise, runs of a pixel or two): constant width, then the rounded
+cap narrowing to the contact point, then (for a touch) the mirror's cap widening again right under
+it. The tip is that waist: the first row where the width falls below `waist_ratio` of the finger's
+width and reaches its minimum before it widens again (by `rise_ratio`, or by `soft_rise_ratio` when
+the cap above gives a w² line: a mirror mostly hidden by bright content), reached gradually (a band
+of content of the finger's colour behind it makes an abrupt dip instead) and where a touching
+finger that wide could end (the caller's `width_ratio`). Near a round cap the chord width w obeys
+w² ∝ (v_tip − v), so the tip row is refined to a fraction of a pixel by a line fitted to w² over
+the cap's lower rows (over their first run alone when the widths break off and come back lower
+down: prediction errors under the tip). Under a touching tip the mirror changes the screen; under a
+hovering one the unchanged screen shows through a gap: the change right under the tip over that
+beside the finger (`mirror_contrast`) tells touch from hover. A tip just under the border has its
+cap above it: the finger is then as wide as its border crossing, and when only the cap's last rows
+show under the border, the mirror's return close below tells a touch from a finger hovering beyond
+the screen's edge.
 A dark cap's underside changes the view less than the finger's sides: fainter changes joined
 to the silhouette continue it down to a waist below, when they still make a cap there.
 """
@@ -92,6 +92,8 @@ class SilhouetteParams:
     edge_level: float = 16.0        # a content edge: rows 2 apart differ by this much (0–255)
     edge_keep: float = 0.3          # ... hidden where the frame keeps less than this share of it
     fill_rows: int = 40             # content between hidden edges this close is behind the finger
+    hole_wall_px: int = 9           # unchanged screen enclosed by runs this wide is a hole in
+    #                                 the finger (0: none filled)
     bridge_px: int = 9              # the finger's width runs across gaps narrower than this
     speck_px: int = 3               # changed runs shorter than this along a row are noise
     cross_full_ratio: float = 0.85  # the finger is at least this share of its crossing wide
@@ -379,7 +381,34 @@ def _silhouette(seen: _Changes, params: SilhouetteParams) -> tuple[np.ndarray, n
     on: np.ndarray = seen.change >= params.change_level
     if params.fill_rows > 0 and seen.region.shape[0] >= 3:
         on = _fill_hidden_bands(on, seen.region, seen.empty, params)
+    if params.hole_wall_px > 0:
+        on = _fill_holes(on, params.hole_wall_px)
     return on, _without_specks(on, params.speck_px)
+
+
+def _fill_holes(on: np.ndarray, wall_px: int) -> np.ndarray:
+    """`on` with its holes set: the unchanged pixels enclosed by its runs at least `wall_px`
+    long along a row.
+
+    Where the finger's middle matches the content behind it the silhouette has a hole, and its
+    width dips there as at a cap (laptop chat-1, user 5: a tip 49–53 mm high). Thinner runs do
+    not enclose: band fill makes lines of a few pixels beside a touching tip, which would close
+    the notches between its cap and its mirror (measured on seeds 0–3: with every run a wall,
+    20 more failures; with walls of 5 px, 2 touches 73 mm off)."""
+    # Runs touching the region's sides are measured like the others (not continued beyond it).
+    walls = cv2.morphologyEx(on.astype(np.uint8), cv2.MORPH_OPEN, np.ones((1, wall_px), np.uint8),
+                             borderType=cv2.BORDER_CONSTANT, borderValue=0)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(1 - walls, connectivity=4)
+    if count <= 2:
+        return on
+    x, y, w, h = (stats[:, k] for k in range(4))
+    rows, cols = on.shape
+    inner = (x > 0) & (y > 0) & (x + w < cols) & (y + h < rows)
+    inner[0] = False        # (label 0 is the walls themselves)
+    if not inner.any():
+        return on
+    filled: np.ndarray = on | inner[labels]
+    return filled
 
 
 def _without_specks(mask: np.ndarray, speck_px: int) -> np.ndarray:
