@@ -58,7 +58,9 @@ class SilhouetteParams:
 
     change_level: float = 12.0      # mean |frame − predicted empty| (0–255) of a finger pixel
     faint_level: float = 8.0        # pixels changed this much, joined to the finger, may
-    faint_rows: int = 30            # carry its waist down this many rows at most, more
+    faint_rows: int = 30            # carry its waist down this many rows at most (or
+    faint_far_rows: int = 60        # this many where the finger is wider than
+    faint_far_ratio: float = 1.2    # this many touching fingers at the first waist), more
     faint_min: int = 4              # than this many (a blurred edge's few rows), when ...
     faint_cap_ratio: float = 0.25   # ... they make it this share of its width there (a dark
     #                                 cap's underside, not the faint edge of a tilted finger)
@@ -208,7 +210,11 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     it. Their waist is taken when
     - it lies more than `faint_min` rows below the first (near the border a desktop row is
       3–4 mm, and a few rows of faint pixels are the edge's blur or a faint mirror: a tilted
-      camera's tip went 5 rows low, 4.4 → 15.7 mm, with 2) and within `faint_rows`;
+      camera's tip went 5 rows low, 4.4 → 15.7 mm, with 2) and within `faint_rows`, or
+      `faint_far_rows` where the finger is wider at the first waist than `faint_far_ratio`
+      touching fingers (a band of content of about its colour across its lower part makes
+      that waist, 40–50 rows above the tip: desktop chat-3 and laptop user 9 on chat-1,
+      19–26 mm high; 60 rows for every finger also put a laptop tip 13 mm low);
     - the faint silhouette is still a cap at the first waist (`faint_cap_ratio` of the
       finger's width: the faint edge of a finger seen at a tilt is a thin tail, and following
       it put rendered tips 3–4 mm low);
@@ -231,7 +237,14 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     clean = _without_specks(grown, params.speck_px)
     deeper = _first_waist(grown, grown.sum(axis=1).astype(np.float64), clean, full, lo,
                           start_row, params, width_ratio)
-    if deeper is None or not waist + params.faint_min < deeper[0] <= waist + params.faint_rows:
+    # A finger wider than a touching one at the first waist ends lower than it, if it touches
+    # (a band of the finger's colour across it makes the waist): the faint silhouette may
+    # carry it further.
+    tip = found[1]
+    wide = width_ratio is not None and \
+        width_ratio(tip.u, start_row + tip.v, tip.width) > params.faint_far_ratio
+    reach = params.faint_far_rows if wide else params.faint_rows
+    if deeper is None or not waist + params.faint_min < deeper[0] <= waist + reach:
         return found
     smooth = _smooth_widths(clean)
     if smooth[waist] < params.faint_cap_ratio * full or \
