@@ -3,12 +3,16 @@ a known screen, the empty view given exactly, numbers asserted."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import cv2
 import numpy as np
 
 from hapticchat.touch.best.silhouette import (
     SilhouetteParams,
     _Changes,
+    _first_waist,
+    _without_specks,
     change_map,
     silhouette_tip,
 )
@@ -306,6 +310,39 @@ def test_a_mirror_mostly_hidden_by_bright_content_ends_the_waist_where_it_rises(
                                       run_reach_px=-1000.0)
     carried = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START, full_rise_only)
     assert carried is not None and carried.tip_v_px > tip_row + 5.5, carried
+
+
+def test_a_waist_in_a_neck_far_too_narrow_for_a_touch_gives_way_to_the_soft_one_above() -> None:
+    """A silhouette drawn row by row: 60 px wide, a round cap ending at row 110 (4 px there),
+    then a neck of prediction error (12 px narrowing to 2 over 24 rows: a rise under the full
+    one), then the full width again (the mirror where the content darkens). Without w² lines
+    (the fit's band set out of reach), the waist at the cap's end is soft and the one at the
+    neck's end full; there the rows above are the neck's and the cap's, 12 px wide, a fifth
+    of a touching finger (60 px): the soft waist above, as wide as one, is the tip. Without
+    that, the neck's end."""
+    widths = np.zeros(200, np.int64)
+    widths[:80] = 60
+    for v in range(80, 110):
+        widths[v] = round(2 * np.sqrt(max(RADIUS ** 2 - (v - 80 + 0.5) ** 2, 0.0)))
+    widths[110:112] = 4
+    widths[112:136] = np.round(np.linspace(12, 2, 24))
+    widths[136:] = 60
+    on = np.zeros((200, 80), bool)
+    for v, w in enumerate(widths):
+        on[v, 10 + (60 - w) // 2: 10 + (60 - w) // 2 + w] = True
+    counts = on.sum(axis=1).astype(np.float64)
+
+    def touching_60px(u: float, v: float, width: float) -> float:
+        return width / 60.0
+
+    unfitted = SilhouetteParams(fit_lo=0.9, fit_hi=0.95)
+    found = _first_waist(on, counts, _without_specks(on, unfitted.speck_px), 60.0, 0, 0,
+                         unfitted, touching_60px)
+    assert found is not None and found[0] == 110 and not found[1].fitted, found
+    necked = replace(unfitted, neck_ratio=0.0)
+    low = _first_waist(on, counts, _without_specks(on, necked.speck_px), 60.0, 0, 0, necked,
+                       touching_60px)
+    assert low is not None and low[0] >= 130, low
 
 
 def test_prediction_errors_under_the_tip_do_not_pull_its_line_down() -> None:

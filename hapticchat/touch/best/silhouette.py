@@ -105,6 +105,9 @@ class SilhouetteParams:
     #                                 fingers is content behind it, not the tip ...
     soft_width_ratio: float = 1.76  # ... unless it is below this and the waists below it are
     #                                 further from a touching finger's width
+    neck_ratio: float = 0.6         # a waist where it looks narrower than this many touching
+    soft_near_lo: float = 0.85      # fingers gives way to a soft waist above it without a w²
+    soft_near_hi: float = 1.3       # line where it looks within this many of one
 
 
 @dataclass(frozen=True)
@@ -179,20 +182,37 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
     A waist a little too wide (under `soft_width_ratio`) is kept aside: it is taken instead of
     the first good waist below it when that one is further from a touching finger's width (a
     finger seen at a tilt near the image corner, where the map is least sure of widths, looks
-    a little too wide; the next waist, its mirror running off the image, far too narrow)."""
+    a little too wide; the next waist, its mirror running off the image, far too narrow).
+
+    A soft waist without a w² line is no tip of its own, but where the finger looks as wide as
+    a touching one (`soft_near_lo`..`soft_near_hi`) it is taken instead of the full waist
+    below it when the finger looks far too narrow there (under `neck_ratio`): laptop chat-1,
+    waists 30–60 rows down a neck of prediction error or of a mirror mostly hidden, 13 mm to
+    a failure (6 touches on seeds 0–3 right, none moved wrong; with 0.5, 5 right; with 0.7
+    and 0.8..1.3, 7 right but one more failure)."""
     aside: tuple[float, int, _Tip] | None = None
     # Waists from the silhouette without specks; the tip's place from all of it (specks under a
     # tip are mirror, the cap's last rows are narrow runs). Zeros beyond the region lower the
     # first row's mean: a cap already narrow there is a waist at the top row, a tip at the
     # border (measured: edge rows repeated instead, desktop seeds 1 and 2 fail 5 → 7 touches).
     smooth = _smooth_widths(clean)
+    held: tuple[int, _Tip] | None = None
     for waist, soft in _waists(smooth, full, params):
         tip = _tip_at(on, counts, waist, full, lo, params)
-        if tip is None or (soft and not tip.fitted):
+        if tip is None:
             continue
         ratio = 1.0 if width_ratio is None else width_ratio(tip.u, start_row + tip.v, tip.width)
+        if soft and not tip.fitted:
+            # Held for a full waist below it where the finger looks far too narrow: that one
+            # lies in a neck under the tip (a mirror mostly hidden, or prediction error), and
+            # the rows above it, where its width is measured, are the cap's.
+            near = params.soft_near_lo <= ratio <= params.soft_near_hi
+            held = (waist, tip) if near else None
+            continue
         off = abs(float(np.log(max(ratio, 1e-6))))   # how far from a touching finger's width
         if ratio <= params.max_width_ratio:
+            if held is not None and ratio < params.neck_ratio:
+                return held
             return (aside[1], aside[2]) if aside is not None and aside[0] < off else (waist, tip)
         if ratio <= params.soft_width_ratio and (aside is None or off < aside[0]):
             aside = off, waist, tip
