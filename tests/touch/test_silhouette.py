@@ -408,33 +408,58 @@ def test_a_dark_cap_changing_the_screen_faintly_is_followed_to_its_end() -> None
     assert short is not None and short.tip_v_px < tip_row - 6, short
 
 
-def test_a_finger_too_wide_at_its_waist_is_followed_faintly_further_down() -> None:
-    """Behind the finger a diamond of nearly its colour (10 brighter: a faint change, under the
-    change level) reaches down into its cap. The silhouette narrows at the diamond's top like a
-    cap, 45 rows above the tip, where a touching finger would look narrower than this one
-    (width ratio 1.5): the faint changes are followed past `faint_rows` to the cap's end.
-    Without that reach, or with a finger as wide as a touching one there, the tip stays at
-    the diamond."""
+def near_colour_diamond_screen() -> np.ndarray:
+    """A dark screen with a diamond of nearly the finger's colour (10 brighter: a faint change,
+    under the change level) over rows 40–110, widest at row 75."""
     screen = flat_screen((40, 40, 40))
-    near_skin = tuple(c + 10 for c in SKIN)
     diamond = np.array([[CENTRE, 40], [CENTRE + 45, 75], [CENTRE, 110], [CENTRE - 45, 75]],
                        np.int32)
-    cv2.fillPoly(screen, [diamond], near_skin)
-    tip_row = 105
-    image = scene(screen, tip_row)
+    cv2.fillPoly(screen, [diamond], tuple(c + 10 for c in SKIN))
+    return screen
 
-    def too_wide_above(u: float, v: float, width: float) -> float:
-        return 1.5 if v < tip_row - 25 else 1.0
 
+FAR_TIP_ROW = 105       # the finger's tip over the diamond screen, inside its lower half
+
+
+def too_wide_above(u: float, v: float, width: float) -> float:
+    """A touching finger would look 1.5× narrower than the finger down to 25 rows over the
+    tip."""
+    return 1.5 if v < FAR_TIP_ROW - 25 else 1.0
+
+
+def test_a_finger_too_wide_at_its_waist_is_followed_faintly_further_down() -> None:
+    """Behind the finger the diamond of nearly its colour reaches down into its cap. The
+    silhouette narrows at the diamond's top like a cap, 45 rows above the tip, where a touching
+    finger would look narrower than this one (width ratio 1.5): the faint changes are followed
+    past `faint_rows` to the cap's end. Without that reach, or with a finger as wide as a
+    touching one there, the tip stays at the diamond."""
+    screen = near_colour_diamond_screen()
+    image = scene(screen, FAR_TIP_ROW)
     found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
                            too_wide_above)
-    assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
+    assert found is not None and abs(found.tip_v_px - (FAR_TIP_ROW + 0.5)) <= 1.5, found
     near = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
                           SilhouetteParams(faint_far_rows=30), too_wide_above)
-    assert near is not None and near.tip_v_px < tip_row - 30, near
+    assert near is not None and near.tip_v_px < FAR_TIP_ROW - 30, near
     as_wide = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
                              lambda u, v, width: 1.0)
-    assert as_wide is not None and as_wide.tip_v_px < tip_row - 30, as_wide
+    assert as_wide is not None and as_wide.tip_v_px < FAR_TIP_ROW - 30, as_wide
+
+
+def test_a_too_wide_finger_followed_faintly_may_widen_a_little() -> None:
+    """As above, with a strip of the finger's very colour 2 px wide at the crossing's edge
+    beside the first waist (rows 62–66): there the faint silhouette is a few px narrower than
+    below it. That little widening does not stop it; with no widening allowed, the tip stays
+    at the diamond."""
+    screen = near_colour_diamond_screen()
+    screen[62:67, LEFT: LEFT + 2] = SKIN
+    image = scene(screen, FAR_TIP_ROW)
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
+                           too_wide_above)
+    assert found is not None and abs(found.tip_v_px - (FAR_TIP_ROW + 0.5)) <= 1.5, found
+    strict = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                            SilhouetteParams(faint_widen_ratio=0.0), too_wide_above)
+    assert strict is not None and strict.tip_v_px < FAR_TIP_ROW - 30, strict
 
 
 def test_the_first_rows_taken_where_a_touch_would_end_do_not_change_the_tip() -> None:

@@ -60,7 +60,8 @@ class SilhouetteParams:
     faint_level: float = 8.0        # pixels changed this much, joined to the finger, may
     faint_rows: int = 30            # carry its waist down this many rows at most (or
     faint_far_rows: int = 60        # this many where the finger is wider than
-    faint_far_ratio: float = 1.2    # this many touching fingers at the first waist), more
+    faint_far_ratio: float = 1.2    # this many touching fingers at the first waist; then
+    faint_widen_ratio: float = 0.1  # it may widen by this share of its width), more
     faint_min: int = 4              # than this many (a blurred edge's few rows), when ...
     faint_cap_ratio: float = 0.25   # ... they make it this share of its width there (a dark
     #                                 cap's underside, not the faint edge of a tilted finger)
@@ -239,7 +240,10 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
       finger's width: the faint edge of a finger seen at a tilt is a thin tail, and following
       it put rendered tips 3–4 mm low);
     - and it does not widen on the way down (it would have entered the mirror, or a prediction
-      error beside the tip).
+      error beside the tip), but for `faint_widen_ratio` of the finger's width where the finger
+      is too wide at the first waist (the band's faint pixels fill it to a px or two less than
+      the rows below: four of those tips 17–30 mm high; 0.06 and 0.08 moved five of six, 0.15
+      also put two others 12–13 mm off).
     Its cap need not give a w² line: a finger whose lower part matches the content shows its
     cap faintly all the way (laptop chat-1 at image (384, 500), 12–14 mm high on every seed
     while a line was required)."""
@@ -267,8 +271,9 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     if deeper is None or not waist + params.faint_min < deeper[0] <= waist + reach:
         return found
     smooth = _smooth_widths(clean)
+    widen = params.faint_widen_ratio * full if wide else 0.0
     if smooth[waist] < params.faint_cap_ratio * full or \
-            smooth[waist + 1: deeper[0] + 1].max() > smooth[waist]:
+            smooth[waist + 1: deeper[0] + 1].max() > smooth[waist] + widen:
         return found
     return deeper
 
