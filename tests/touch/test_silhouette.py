@@ -11,7 +11,9 @@ import numpy as np
 from hapticchat.touch.best.silhouette import (
     SilhouetteParams,
     _Changes,
+    _faint_waist,
     _first_waist,
+    _Tip,
     _without_specks,
     change_map,
     silhouette_tip,
@@ -460,6 +462,38 @@ def test_a_too_wide_finger_followed_faintly_may_widen_a_little() -> None:
     strict = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
                             SilhouetteParams(faint_widen_ratio=0.0), too_wide_above)
     assert strict is not None and strict.tip_v_px < FAR_TIP_ROW - 30, strict
+
+
+def test_a_faint_cap_with_a_line_above_an_unfitted_waist_is_the_tip() -> None:
+    """Changes drawn directly: a finger 60 px wide changing the view strongly down to row 80,
+    its round cap (ending at row 110) only faintly, then a patch of prediction error under it
+    and the mirror from row 124. The silhouette's own waist is at the patch's end, without a w²
+    line, where the finger looks a seventh of a touching one's width: the faint cap above it,
+    with its line and a touching finger's width, is the tip. A waist with its own line stays."""
+    rows, cols = 200, 80
+    change = np.zeros((rows, cols), np.float32)
+    change[:80, 10:70] = 50.0
+    cap = np.zeros((rows, cols), np.uint8)
+    cv2.circle(cap, (39, 80), 30, 1, -1)
+    cap[:80] = 0
+    change[cap > 0] = 10.0                      # over the faint level, under the change level
+    change[112:124, 35:44] = 40.0
+    change[124:140, 10:70] = 40.0
+    on = change >= SilhouetteParams().change_level
+    seen = _Changes(0, rows, np.zeros((rows, cols, 3), np.float32),
+                    np.zeros((rows + 4, cols, 3), np.float32), change)
+
+    def touching_60px(u: float, v: float, width: float) -> float:
+        return width / 60.0
+
+    for fitted in (False, True):
+        found = (123, _Tip(39.5, 123.5, 9.0, fitted))
+        waist, tip = _faint_waist(seen, on, found, 60.0, 0, 0, SilhouetteParams(),
+                                  touching_60px)
+        if fitted:
+            assert (waist, tip) == found
+        else:
+            assert abs(tip.v - 110.5) <= 1.5 and tip.fitted, tip
 
 
 def test_the_first_rows_taken_where_a_touch_would_end_do_not_change_the_tip() -> None:

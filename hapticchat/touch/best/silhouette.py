@@ -246,7 +246,9 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
       also put two others 12–13 mm off).
     Its cap need not give a w² line: a finger whose lower part matches the content shows its
     cap faintly all the way (laptop chat-1 at image (384, 500), 12–14 mm high on every seed
-    while a line was required)."""
+    while a line was required). The other way round, a faint cap with a line above a first
+    waist without one is taken when the finger there is nearer a touching one's width (the
+    first waist ended a neck of prediction error: two laptop seed-3 tips 19 and 32 mm low)."""
     waist = found[0]
     faint = seen.change >= params.faint_level
     # The faint silhouette is at most this wide at the waist (the width tested last): most
@@ -265,8 +267,15 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     # (a band of the finger's colour across it makes the waist): the faint silhouette may
     # carry it further.
     tip = found[1]
-    wide = width_ratio is not None and \
-        width_ratio(tip.u, start_row + tip.v, tip.width) > params.faint_far_ratio
+    ratio = 1.0 if width_ratio is None else width_ratio(tip.u, start_row + tip.v, tip.width)
+    wide = ratio > params.faint_far_ratio
+    if deeper is not None and deeper[0] < waist and deeper[1].fitted and not tip.fitted \
+            and width_ratio is not None:
+        # The faint pixels make a cap above the waist, with a w² line, where the silhouette's
+        # own pixels gave none: a finger nearer a touching one's width there ends there.
+        up = width_ratio(deeper[1].u, start_row + deeper[1].v, deeper[1].width)
+        if abs(np.log(max(up, 1e-6))) < abs(np.log(max(ratio, 1e-6))):
+            return deeper
     reach = params.faint_far_rows if wide else params.faint_rows
     if deeper is None or not waist + params.faint_min < deeper[0] <= waist + reach:
         return found
