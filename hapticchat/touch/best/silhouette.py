@@ -445,16 +445,14 @@ def _fill_holes(on: np.ndarray, wall_px: int) -> np.ndarray:
     # Runs touching the region's sides are measured like the others (not continued beyond it).
     walls = cv2.morphologyEx(on.astype(np.uint8), cv2.MORPH_OPEN, np.ones((1, wall_px), np.uint8),
                              borderType=cv2.BORDER_CONSTANT, borderValue=0)
-    count, labels, stats, _ = cv2.connectedComponentsWithStats(1 - walls, connectivity=4)
-    if count <= 2:
+    # The unchanged pixels the screen beside the region reaches (a frame of them round it,
+    # flooded 4-connected) are open; the rest are holes.
+    unchanged = cv2.copyMakeBorder(1 - walls, 1, 1, 1, 1, cv2.BORDER_CONSTANT, value=1)
+    cv2.floodFill(unchanged, None, (0, 0), 0, flags=4)
+    holes = unchanged[1:-1, 1:-1].astype(bool)
+    if not holes.any():
         return on
-    x, y, w, h = (stats[:, k] for k in range(4))
-    rows, cols = on.shape
-    inner = (x > 0) & (y > 0) & (x + w < cols) & (y + h < rows)
-    inner[0] = False        # (label 0 is the walls themselves)
-    if not inner.any():
-        return on
-    filled: np.ndarray = on | inner[labels]
+    filled: np.ndarray = on | holes
     return filled
 
 
