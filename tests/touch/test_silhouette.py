@@ -496,6 +496,40 @@ def test_a_faint_cap_with_a_line_above_an_unfitted_waist_is_the_tip() -> None:
             assert abs(tip.v - 110.5) <= 1.5 and tip.fitted, tip
 
 
+def test_a_faint_stem_without_a_line_under_a_fitted_tip_does_not_carry_it_down() -> None:
+    """Changes drawn directly: the finger changes the view strongly down to row 108 of its
+    round cap (a waist with a w² line, the tip at 110.8), then faintly as a stem 16 px wide down
+    to row 134 (prediction error), then the mirror. The faint silhouette's waist at the stem's
+    end has no line and a width a quarter of a touching finger's: the fitted tip stands. A
+    first waist without a line of its own gives way to it."""
+    rows, cols = 200, 80
+    change = np.zeros((rows, cols), np.float32)
+    change[:80, 10:70] = 50.0
+    cap = np.zeros((rows, cols), np.uint8)
+    cv2.circle(cap, (39, 80), 30, 1, -1)
+    cap[:80] = 0
+    change[cap > 0] = 50.0
+    change[108:] = 0.0
+    change[108:134, 32:48] = 10.0               # over the faint level, under the change level
+    change[140:174, 10:70] = 40.0
+    params = SilhouetteParams()
+    on = change >= params.change_level
+    seen = _Changes(0, rows, np.zeros((rows, cols, 3), np.float32),
+                    np.zeros((rows + 4, cols, 3), np.float32), change)
+
+    def touching_60px(u: float, v: float, width: float) -> float:
+        return width / 60.0
+
+    counts = on.sum(axis=1).astype(np.float64)
+    found = _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0, params,
+                         touching_60px)
+    assert found is not None and found[1].fitted and abs(found[1].v - 110.5) <= 1.5, found
+    assert _faint_waist(seen, on, found, 60.0, 0, 0, params, touching_60px) == found
+    unfitted = (found[0], replace(found[1], fitted=False))
+    stem = _faint_waist(seen, on, unfitted, 60.0, 0, 0, params, touching_60px)
+    assert stem[0] > 130, stem
+
+
 def test_the_first_rows_taken_where_a_touch_would_end_do_not_change_the_tip() -> None:
     # The first chunk reaches 40 rows under `touch_row`; a wrong guess, far above or below the
     # tip or ending the chunk inside the cap, costs rows taken again or rows not needed, never

@@ -248,7 +248,9 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     cap faintly all the way (laptop chat-1 at image (384, 500), 12–14 mm high on every seed
     while a line was required). The other way round, a faint cap with a line above a first
     waist without one is taken when the finger there is nearer a touching one's width (the
-    first waist ended a neck of prediction error: two laptop seed-3 tips 19 and 32 mm low)."""
+    first waist ended a neck of prediction error: two laptop seed-3 tips 19 and 32 mm low).
+    And a first waist with a line stands against a faint one without where the finger looks
+    further from a touching one's width (laptop seed 1, frame 860: 12.6 mm low)."""
     waist = found[0]
     faint = seen.change >= params.faint_level
     # The faint silhouette is at most this wide at the waist (the width tested last): most
@@ -279,6 +281,12 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     reach = params.faint_far_rows if wide else params.faint_rows
     if deeper is None or not waist + params.faint_min < deeper[0] <= waist + reach:
         return found
+    if tip.fitted and not deeper[1].fitted and width_ratio is not None:
+        # A waist with its w² line stands against a faint one without, where the finger looks
+        # further from a touching one's width (a faint stem of prediction error under the tip).
+        down = width_ratio(deeper[1].u, start_row + deeper[1].v, deeper[1].width)
+        if abs(np.log(max(down, 1e-6))) > abs(np.log(max(ratio, 1e-6))):
+            return found
     smooth = _smooth_widths(clean)
     widen = params.faint_widen_ratio * full if wide else 0.0
     if smooth[waist] < params.faint_cap_ratio * full or \
