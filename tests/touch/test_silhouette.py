@@ -13,6 +13,7 @@ from hapticchat.touch.best.silhouette import (
     _Changes,
     _faint_waist,
     _first_waist,
+    _refine,
     _Tip,
     _without_specks,
     change_map,
@@ -368,6 +369,28 @@ def test_prediction_errors_under_the_tip_do_not_pull_its_line_down() -> None:
                                 soft_rise_ratio=SilhouetteParams().rise_ratio)
     pulled = silhouette_tip(seen, exact(screen), LEFT, RIGHT, START, one_line)
     assert pulled is not None and pulled.tip_v_px > tip_row + 5.5, pulled
+
+
+def test_a_thin_line_across_the_finger_is_not_the_cap_first_run() -> None:
+    """Widths drawn directly: a finger 60 px wide dips for three rows (a thin line of content of
+    its colour across it) and is full again, then its cap narrows with w² falling linearly to
+    the tip at row 42. The dip's rows lie in the w² fit's band and break off from the cap's,
+    but wider than the band after them, not narrower: it is no cap's end. The line over all the
+    band's rows, the dip's with the cap's, ends nowhere near the waist, so there is none and the
+    tip is the waist row's middle (42.5). With the same dip followed by narrower rows (the cap's
+    end, prediction errors lower down), the dip's own line ends it."""
+    params = SilhouetteParams()
+    widths = np.zeros(50)
+    widths[:16] = 60.0
+    widths[16:19] = (40.0, 32.0, 22.0)
+    widths[19:23] = 50.0
+    rows = np.arange(23, 42)
+    widths[23:42] = np.sqrt(2500.0 / 19.0 * (42 - rows))
+    assert _refine(widths, 42, 60.0, params) is None
+    ended = widths.copy()
+    ended[19:27] = 4.0                  # down to where the cap's rows enter the band
+    early = _refine(ended, 42, 60.0, params)
+    assert early is not None and early < 23.0, early
 
 
 def test_changes_extended_chunk_by_chunk_are_those_made_at_once() -> None:

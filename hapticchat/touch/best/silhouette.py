@@ -667,7 +667,10 @@ def _refine(counts: np.ndarray, waist: int, full: float,
         # or prediction errors under the tip, too small a rise to end the waist: laptop
         # chat-1, 12–17 mm low): the cap is the first run, when its line ends by its last row.
         run, later = idx[: breaks[0] + 1], idx[breaks[0] + 1:]
-        if run.size >= 3 and later.size >= 2:
+        # ... when the widths break off below the band (narrower: the cap's end), not above it
+        # (a thin line of unchanged content across the finger, its full width again after).
+        ended = bool((w[run[-1] + 1: later[0]] < params.fit_lo * full).all())
+        if run.size >= 3 and later.size >= 2 and ended:
             tip = _line_zero(rows[run], w[run])
             last = float(rows[run[-1]])
             if tip is not None and last - params.run_slack_px <= tip <= \
