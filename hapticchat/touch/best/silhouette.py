@@ -210,7 +210,7 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
             near = params.soft_near_lo <= ratio <= params.soft_near_hi
             held = (waist, tip) if near else None
             continue
-        off = abs(float(np.log(max(ratio, 1e-6))))   # how far from a touching finger's width
+        off = _off(ratio)
         if ratio <= params.max_width_ratio:
             if held is not None and ratio < params.neck_ratio:
                 return held
@@ -218,6 +218,11 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
         if ratio <= params.soft_width_ratio and (aside is None or off < aside[0]):
             aside = off, waist, tip
     return None if aside is None else (aside[1], aside[2])
+
+
+def _off(ratio: float) -> float:
+    """How far a width ratio is from a touching finger's width (|log|)."""
+    return abs(float(np.log(max(ratio, 1e-6))))
 
 
 def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: float,
@@ -242,8 +247,8 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     - and it does not widen on the way down (it would have entered the mirror, or a prediction
       error beside the tip), but for `faint_widen_ratio` of the finger's width where the finger
       is too wide at the first waist (the band's faint pixels fill it to a px or two less than
-      the rows below: four of those tips 17–30 mm high; 0.06 and 0.08 moved five of six, 0.15
-      also put two others 12–13 mm off).
+      the rows below: six of those tips 14–30 mm high; 0.06 and 0.08 moved five of the six,
+      0.15 also put two others 12–13 mm off).
     Its cap need not give a w² line: a finger whose lower part matches the content shows its
     cap faintly all the way (laptop chat-1 at image (384, 500), 12–14 mm high on every seed
     while a line was required). The other way round, a faint cap with a line above a first
@@ -265,28 +270,24 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     clean = _without_specks(grown, params.speck_px)
     deeper = _first_waist(grown, grown.sum(axis=1).astype(np.float64), clean, full, lo,
                           start_row, params, width_ratio)
+    tip = found[1]
+    ratio = 1.0 if width_ratio is None else width_ratio(tip.u, start_row + tip.v, tip.width)
+    if deeper is not None and width_ratio is not None and deeper[1].fitted != tip.fitted:
+        # Of a waist with a w² line and one without, the one where the finger looks nearer a
+        # touching one's width: a faint cap above a neck of prediction error, or a fitted tip
+        # above a faint stem of it.
+        other = width_ratio(deeper[1].u, start_row + deeper[1].v, deeper[1].width)
+        if deeper[0] < waist and deeper[1].fitted and _off(other) < _off(ratio):
+            return deeper
+        if deeper[0] > waist and tip.fitted and _off(other) > _off(ratio):
+            return found
     # A finger wider than a touching one at the first waist ends lower than it, if it touches
     # (a band of the finger's colour across it makes the waist): the faint silhouette may
     # carry it further.
-    tip = found[1]
-    ratio = 1.0 if width_ratio is None else width_ratio(tip.u, start_row + tip.v, tip.width)
     wide = ratio > params.faint_far_ratio
-    if deeper is not None and deeper[0] < waist and deeper[1].fitted and not tip.fitted \
-            and width_ratio is not None:
-        # The faint pixels make a cap above the waist, with a w² line, where the silhouette's
-        # own pixels gave none: a finger nearer a touching one's width there ends there.
-        up = width_ratio(deeper[1].u, start_row + deeper[1].v, deeper[1].width)
-        if abs(np.log(max(up, 1e-6))) < abs(np.log(max(ratio, 1e-6))):
-            return deeper
     reach = params.faint_far_rows if wide else params.faint_rows
     if deeper is None or not waist + params.faint_min < deeper[0] <= waist + reach:
         return found
-    if tip.fitted and not deeper[1].fitted and width_ratio is not None:
-        # A waist with its w² line stands against a faint one without, where the finger looks
-        # further from a touching one's width (a faint stem of prediction error under the tip).
-        down = width_ratio(deeper[1].u, start_row + deeper[1].v, deeper[1].width)
-        if abs(np.log(max(down, 1e-6))) > abs(np.log(max(ratio, 1e-6))):
-            return found
     smooth = _smooth_widths(clean)
     widen = params.faint_widen_ratio * full if wide else 0.0
     if smooth[waist] < params.faint_cap_ratio * full or \
