@@ -487,24 +487,36 @@ def test_a_too_wide_finger_followed_faintly_may_widen_a_little() -> None:
     assert strict is not None and strict.tip_v_px < FAR_TIP_ROW - 30, strict
 
 
+
+def drawn_finger_change(cap_level: float) -> np.ndarray:
+    """A change map drawn directly (200 × 80): a finger 60 px wide changing the view by 50 down
+    to row 80, then its round cap, ending at row 110, changing it by `cap_level`."""
+    change = np.zeros((200, 80), np.float32)
+    change[:80, 10:70] = 50.0
+    cap = np.zeros(change.shape, np.uint8)
+    cv2.circle(cap, (39, 80), 30, 1, -1)
+    cap[:80] = 0
+    change[cap > 0] = cap_level
+    return change
+
+
+def changes_of(change: np.ndarray) -> _Changes:
+    """`change` as the silhouette's changes of rows 0.. (the frame and prediction unused)."""
+    rows, cols = change.shape
+    return _Changes(0, rows, np.zeros((rows, cols, 3), np.float32),
+                    np.zeros((rows + 4, cols, 3), np.float32), change)
+
 def test_a_faint_cap_with_a_line_above_an_unfitted_waist_is_the_tip() -> None:
     """Changes drawn directly: a finger 60 px wide changing the view strongly down to row 80,
     its round cap (ending at row 110) only faintly, then a patch of prediction error under it
     and the mirror from row 124. The silhouette's own waist is at the patch's end, without a w²
     line, where the finger looks a seventh of a touching one's width: the faint cap above it,
     with its line and a touching finger's width, is the tip. A waist with its own line stays."""
-    rows, cols = 200, 80
-    change = np.zeros((rows, cols), np.float32)
-    change[:80, 10:70] = 50.0
-    cap = np.zeros((rows, cols), np.uint8)
-    cv2.circle(cap, (39, 80), 30, 1, -1)
-    cap[:80] = 0
-    change[cap > 0] = 10.0                      # over the faint level, under the change level
+    change = drawn_finger_change(cap_level=10.0)  # over the faint level, under the change level
     change[112:124, 35:44] = 40.0
     change[124:140, 10:70] = 40.0
     on = change >= SilhouetteParams().change_level
-    seen = _Changes(0, rows, np.zeros((rows, cols, 3), np.float32),
-                    np.zeros((rows + 4, cols, 3), np.float32), change)
+    seen = changes_of(change)
 
     def touching_60px(u: float, v: float, width: float) -> float:
         return width / 60.0
@@ -525,20 +537,13 @@ def test_a_faint_stem_without_a_line_under_a_fitted_tip_does_not_carry_it_down()
     to row 134 (prediction error), then the mirror. The faint silhouette's waist at the stem's
     end has no line and a width a quarter of a touching finger's: the fitted tip stands. A
     first waist without a line of its own gives way to it."""
-    rows, cols = 200, 80
-    change = np.zeros((rows, cols), np.float32)
-    change[:80, 10:70] = 50.0
-    cap = np.zeros((rows, cols), np.uint8)
-    cv2.circle(cap, (39, 80), 30, 1, -1)
-    cap[:80] = 0
-    change[cap > 0] = 50.0
+    change = drawn_finger_change(cap_level=50.0)
     change[108:] = 0.0
     change[108:134, 32:48] = 10.0               # over the faint level, under the change level
     change[140:174, 10:70] = 40.0
     params = SilhouetteParams()
     on = change >= params.change_level
-    seen = _Changes(0, rows, np.zeros((rows, cols, 3), np.float32),
-                    np.zeros((rows + 4, cols, 3), np.float32), change)
+    seen = changes_of(change)
 
     def touching_60px(u: float, v: float, width: float) -> float:
         return width / 60.0
