@@ -119,7 +119,11 @@ def emulate(config: Config, tcp_port: int | None, *, quiet: bool = False) -> int
     done = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: done.set())
     try:
-        done.wait()
+        # Woken every 0.2 s: the kernel may hand Ctrl-C to one of the emulator's threads, and
+        # Python runs its handler in the main thread only once that runs again (a wait without
+        # a timeout then never returned: CI, the emulator killed 10 s after SIGINT).
+        while not done.wait(0.2):
+            pass
     except KeyboardInterrupt:
         pass
     finally:
