@@ -10,6 +10,8 @@ import numpy as np
 
 from hapticchat.touch.best.silhouette import (
     SilhouetteParams,
+    SilhouetteTip,
+    WidthRatio,
     _Changes,
     _faint_waist,
     _first_waist,
@@ -452,6 +454,13 @@ def too_wide_above(u: float, v: float, width: float) -> float:
     return 1.5 if v < FAR_TIP_ROW - 25 else 1.0
 
 
+def far_tip(screen: np.ndarray, params: SilhouetteParams,
+            width_ratio: WidthRatio = too_wide_above) -> SilhouetteTip | None:
+    """The tip of a finger touching at FAR_TIP_ROW over `screen`, found with `params`."""
+    return silhouette_tip(scene(screen, FAR_TIP_ROW), exact(screen), LEFT, RIGHT, START, params,
+                          width_ratio)
+
+
 def test_a_finger_too_wide_at_its_waist_is_followed_faintly_further_down() -> None:
     """Behind the finger the diamond of nearly its colour reaches down into its cap. The
     silhouette narrows at the diamond's top like a cap, 45 rows above the tip, where a touching
@@ -459,15 +468,11 @@ def test_a_finger_too_wide_at_its_waist_is_followed_faintly_further_down() -> No
     past `faint_rows` to the cap's end. Without that reach, or with a finger as wide as a
     touching one there, the tip stays at the diamond."""
     screen = near_colour_diamond_screen()
-    image = scene(screen, FAR_TIP_ROW)
-    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
-                           too_wide_above)
+    found = far_tip(screen, SilhouetteParams())
     assert found is not None and abs(found.tip_v_px - (FAR_TIP_ROW + 0.5)) <= 1.5, found
-    near = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
-                          SilhouetteParams(faint_far_rows=30), too_wide_above)
+    near = far_tip(screen, SilhouetteParams(faint_far_rows=30))
     assert near is not None and near.tip_v_px < FAR_TIP_ROW - 30, near
-    as_wide = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
-                             lambda u, v, width: 1.0)
+    as_wide = far_tip(screen, SilhouetteParams(), lambda u, v, width: 1.0)
     assert as_wide is not None and as_wide.tip_v_px < FAR_TIP_ROW - 30, as_wide
 
 
@@ -478,14 +483,10 @@ def test_a_too_wide_finger_followed_faintly_may_widen_a_little() -> None:
     at the diamond."""
     screen = near_colour_diamond_screen()
     screen[62:67, LEFT: LEFT + 2] = SKIN
-    image = scene(screen, FAR_TIP_ROW)
-    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
-                           too_wide_above)
+    found = far_tip(screen, SilhouetteParams())
     assert found is not None and abs(found.tip_v_px - (FAR_TIP_ROW + 0.5)) <= 1.5, found
-    strict = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
-                            SilhouetteParams(faint_widen_ratio=0.0), too_wide_above)
+    strict = far_tip(screen, SilhouetteParams(faint_widen_ratio=0.0))
     assert strict is not None and strict.tip_v_px < FAR_TIP_ROW - 30, strict
-
 
 
 def drawn_finger_change(cap_level: float) -> np.ndarray:
