@@ -14,6 +14,8 @@ from hapticchat.touch.best.silhouette import (
     WidthRatio,
     _Changes,
     _faint_waist,
+    _fill_holes,
+    _fill_middle_holes,
     _first_waist,
     _refine,
     _Tip,
@@ -127,8 +129,55 @@ def test_a_hole_in_the_finger_where_it_matches_the_screen_is_no_cap() -> None:
     found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
     assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
     unfilled = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
-                              SilhouetteParams(hole_wall_px=0))
+                              SilhouetteParams(hole_wall_px=0, middle_wall_px=0))
     assert unfilled is not None and unfilled.tip_v_px < 110, unfilled
+
+
+def test_a_hole_across_the_finger_middle_with_a_thin_side_is_no_cap() -> None:
+    """The same kind of hole, but reaching to 3 px from the finger's left edge (the nail
+    matching the content): too thin a side for the holes of any shape, but the hole covers
+    the finger's middle over 40 rows, so it is filled all the same."""
+    screen = flat_screen((40, 40, 40))
+    tip_row = 200
+    image = scene(screen, tip_row)
+    hole = np.array([[CENTRE, 60], [CENTRE + 16, 100], [CENTRE + 16, 104],
+                     [LEFT + 3, 104], [LEFT + 3, 100]], np.int32)
+    cv2.fillPoly(image, [hole], (40, 40, 40))
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
+    thick_only = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                                SilhouetteParams(middle_wall_px=0))
+    assert thick_only is not None and thick_only.tip_v_px < 110, thick_only
+
+
+def test_a_middle_hole_opened_by_a_one_row_break_in_its_thin_side_is_filled() -> None:
+    """A silhouette drawn directly: a hole over rows 20–49 whose left side, 3 px, breaks
+    for a row. The break is closed: the hole is filled. Without that closing (the holes of
+    any shape, with walls as thin) it stays open."""
+    on = np.zeros((80, 60), bool)
+    on[:70] = True
+    on[20:50, 3:44] = False
+    on[35, :3] = False
+    filled = _fill_middle_holes(on, 3, 14, 0.3)
+    assert filled[20:50, 3:44].all()
+    assert not _fill_holes(on, 3)[20:50, 3:44].any()
+
+
+def test_notches_joined_under_a_narrow_neck_are_not_a_middle_hole() -> None:
+    """Beside a touching tip the notches between its cap and its mirror, closed at their
+    outer ends by thin lines (band fill), join under the tip where its neck is narrower than
+    the walls: that hole crosses the middle over a few rows only and stays open."""
+    on = np.zeros((80, 60), bool)
+    on[:30] = True                        # the finger
+    on[40:] = True                        # the mirror
+    for row in range(30, 40):             # cap and mirror meet in a neck 2 px wide at row 35
+        half = 2 + 3 * abs(row - 35)
+        on[row, 30 - half // 2: 30 + half // 2] = True
+    on[30:40, :5] = on[30:40, -5:] = True  # the lines closing the notches
+    filled = _fill_middle_holes(on, 3, 14, 0.3)
+    assert not filled[30:40, 10:20].any() and not filled[30:40, 40:50].any()
+    # It is the rows it covers in the middle that keep it open.
+    assert _fill_middle_holes(on, 3, 2, 0.3)[30:40, 10:20].all()
 
 
 def test_prediction_errors_beside_the_tip_do_not_pull_its_column() -> None:

@@ -58,7 +58,7 @@ class SilhouetteParams:
 
     change_level: float = 12.0      # mean |frame − predicted empty| (0–255) of a finger pixel
     faint_level: float = 8.0        # pixels changed this much, joined to the finger, may
-    faint_rows: int = 30            # carry its waist down this many rows at most (or
+    faint_rows: int = 34            # carry its waist down this many rows at most (or
     faint_far_rows: int = 60        # this many where the finger is wider than
     faint_far_ratio: float = 1.2    # this many touching fingers at the first waist; then
     faint_widen_ratio: float = 0.1  # it may widen by this share of its width), more
@@ -96,7 +96,10 @@ class SilhouetteParams:
     edge_keep: float = 0.3          # ... hidden where the frame keeps less than this share of it
     fill_rows: int = 40             # content between hidden edges this close is behind the finger
     hole_wall_px: int = 9           # unchanged screen enclosed by runs this wide is a hole in
-    #                                 the finger (0: none filled)
+    #                                 the finger (0: none filled), or by runs
+    middle_wall_px: int = 3         # this wide (0: none), breaks of a row closed, when it
+    middle_rows: int = 14           # covers this many rows of a column in the crossing's
+    middle_share: float = 0.3       # middle (this share of its width)
     bridge_px: int = 9              # the finger's width runs across gaps narrower than this
     speck_px: int = 3               # changed runs shorter than this along a row are noise
     cross_full_ratio: float = 0.85  # the finger is at least this share of its crossing wide
@@ -236,7 +239,9 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     it. Their waist is taken when
     - it lies more than `faint_min` rows below the first (near the border a desktop row is
       3–4 mm, and a few rows of faint pixels are the edge's blur or a faint mirror: a tilted
-      camera's tip went 5 rows low, 4.4 → 15.7 mm, with 2) and within `faint_rows`, or
+      camera's tip went 5 rows low, 4.4 → 15.7 mm, with 2) and within `faint_rows` (34:
+      a dark finger on black, laptop seed 4's frame 620, ends 32 rows below; with 30 it was
+      12 mm high, and seeds 0–3 are the same either way), or
       `faint_far_rows` where the finger is wider at the first waist than `faint_far_ratio`
       touching fingers (a band of content of about its colour across its lower part makes
       that waist, 40–50 rows above the tip: desktop chat-3 and laptop user 9 on chat-1,
@@ -439,6 +444,9 @@ def _silhouette(seen: _Changes, params: SilhouetteParams) -> tuple[np.ndarray, n
         on = _fill_hidden_bands(on, seen.region, seen.empty, params)
     if params.hole_wall_px > 0:
         on = _fill_holes(on, params.hole_wall_px)
+    if params.middle_wall_px > 0:
+        on = _fill_middle_holes(on, params.middle_wall_px, params.middle_rows,
+                                params.middle_share)
     return on, _without_specks(on, params.speck_px)
 
 
@@ -451,18 +459,59 @@ def _fill_holes(on: np.ndarray, wall_px: int) -> np.ndarray:
     not enclose: band fill makes lines of a few pixels beside a touching tip, which would close
     the notches between its cap and its mirror (measured on seeds 0–3: with every run a wall,
     20 more failures; with walls of 5 px, 2 touches 73 mm off)."""
+    holes = _enclosed(on.astype(np.uint8), wall_px)
+    if not holes.any():
+        return on
+    filled: np.ndarray = on | holes.astype(bool)
+    return filled
+
+
+def _fill_middle_holes(on: np.ndarray, wall_px: int, rows: int, share: float) -> np.ndarray:
+    """`on` with the holes set that thinner walls (runs of `wall_px`, after breaks of a row in
+    them are closed) enclose, where a hole covers `rows` rows of a column in the middle `share`
+    of the region's width.
+
+    Where the nail matches the content the finger's side beside it can be 2–4 px and broken
+    for a row (laptop chat-1, user 5: tips 49 and 54 mm high on seeds 3 and 4). Thin walls
+    anywhere would close the notches beside a touching tip (`_fill_holes`), and the two
+    notches join under the tip where its neck is thinner than the walls: that hole crosses the
+    middle only over the neck's few rows (measured on seeds 0–3 with walls of 4 px: with 8
+    rows one dark finger looked wider and passed for a hover; with 14 no frame changed but the
+    one fixed. Walls of 3 px change the same frames, and an odd length keeps the opening from
+    shifting the walls by a pixel)."""
+    n = on.shape[1]
+    half = share * n / 2.0
+    a, b = int(n / 2.0 - half), int(np.ceil(n / 2.0 + half)) + 1
+    mask = on.astype(np.uint8)
+    closed = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, np.ones((3, 1), np.uint8))
+    holes = _enclosed(closed, wall_px)
+    if not holes.any():
+        return on
+    count, labels = cv2.connectedComponents(holes, connectivity=4)
+    middle = labels[:, a:b]
+    cols = middle.shape[1]
+    # Per hole, its pixels in each middle column; a hole is kept by its tallest column.
+    per_column = np.bincount((middle * cols + np.arange(cols)).ravel(), minlength=count * cols)
+    keep = per_column.reshape(count, cols).max(axis=1) >= rows
+    keep[0] = False                     # the label of everything but the holes
+    if not keep.any():
+        return on
+    filled: np.ndarray = on | keep[labels]
+    return filled
+
+
+def _enclosed(mask: np.ndarray, wall_px: int) -> np.ndarray:
+    """(uint8 0/1) the pixels enclosed by the runs of `mask` (uint8 0/1) at least `wall_px`
+    long along a row (with the shorter runs among them)."""
     # Runs touching the region's sides are measured like the others (not continued beyond it).
-    walls = cv2.morphologyEx(on.astype(np.uint8), cv2.MORPH_OPEN, np.ones((1, wall_px), np.uint8),
+    walls = cv2.morphologyEx(mask, cv2.MORPH_OPEN, np.ones((1, wall_px), np.uint8),
                              borderType=cv2.BORDER_CONSTANT, borderValue=0)
     # The unchanged pixels the screen beside the region reaches (a frame of them round it,
     # flooded 4-connected) are open; the rest are holes.
     unchanged = cv2.copyMakeBorder(1 - walls, 1, 1, 1, 1, cv2.BORDER_CONSTANT, value=1)
     cv2.floodFill(unchanged, None, (0, 0), 0, flags=4)
-    holes = unchanged[1:-1, 1:-1].astype(bool)
-    if not holes.any():
-        return on
-    filled: np.ndarray = on | holes
-    return filled
+    holes: np.ndarray = unchanged[1:-1, 1:-1]
+    return holes
 
 
 def _without_specks(mask: np.ndarray, speck_px: int) -> np.ndarray:
