@@ -66,6 +66,9 @@ CHANNEL_LABEL = "haptics"
 CHANNEL_ID = 0
 # An offer/answer that does not connect by then (the peer vanished mid-setup) is given up.
 SETUP_TIMEOUT_MS = 15_000
+# aiortc's `close()` waits for a close already begun, and one begun by a task that was then
+# cancelled (every task is, when the event loop shuts down) never ends: the wait is bounded.
+CLOSE_TIMEOUT_S = 3.0
 
 
 @dataclass(frozen=True)
@@ -146,6 +149,7 @@ class CallPeer:
         self._closed = asyncio.Event()
         self._started = asyncio.Event()
         self._last_drop_log_ms = -1e12
+        self._worker: asyncio.Task[None] | None = None
 
     # --- lifecycle ---------------------------------------------------------------------------
 
@@ -156,6 +160,7 @@ class CallPeer:
         that ends for any other reason is followed by a new join.
         """
         worker = asyncio.create_task(self._sink_worker(), name=f"{self.name}-sink")
+        self._worker = worker
         try:
             while not self._closing:
                 signaling = self._signaling_factory()
@@ -306,7 +311,11 @@ class CallPeer:
         for task in call.tasks:
             with contextlib.suppress(asyncio.CancelledError, Exception):
                 await task
-        await call.pc.close()
+        try:
+            await asyncio.wait_for(call.pc.close(), CLOSE_TIMEOUT_S)
+        except TimeoutError:
+            log.warning("%s: the connection did not close within %.0f s; left to the garbage "
+                        "collector", self.name, CLOSE_TIMEOUT_S)
         self._call = None
 
     # --- toucher -----------------------------------------------------------------------------
@@ -421,7 +430,23 @@ class CallPeer:
         await self._drain_actions()
 
     async def _drain_actions(self) -> None:
-        await self._actions.join()
+        """Return when every queued action has been applied.
+
+        The sink worker applies them; when it is not running (cancelled with every other task
+        when the event loop shuts down) they are applied here, so the stops of a closing call
+        still reach the jacket and the wait cannot hang."""
+        worker = self._worker
+        if worker is not None and not worker.done():
+            joined = asyncio.ensure_future(self._actions.join())
+            try:
+                await asyncio.wait({joined, worker}, return_when=asyncio.FIRST_COMPLETED)
+            finally:
+                joined.cancel()
+            if not worker.done():
+                return          # actions queued since are the worker's, in their order
+        while not self._actions.empty():
+            await self._apply_logged(self._actions.get_nowait())
+            self._actions.task_done()
 
     async def _watchdog(self, call: _Call) -> None:
         tick_s = min(0.05, self.settings.touch_watchdog_ms / 4000.0)
@@ -441,12 +466,16 @@ class CallPeer:
         while True:
             action = await self._actions.get()
             try:
-                await self._apply(action)
-            except HapticChatError as exc:
-                self.stats.errors += 1
-                log.warning("%s: jacket: %s", self.name, exc)
+                await self._apply_logged(action)
             finally:
                 self._actions.task_done()
+
+    async def _apply_logged(self, action: PolicyAction) -> None:
+        try:
+            await self._apply(action)
+        except HapticChatError as exc:
+            self.stats.errors += 1
+            log.warning("%s: jacket: %s", self.name, exc)
 
     async def _apply(self, action: PolicyAction) -> None:
         if self.sink is None:

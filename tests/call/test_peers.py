@@ -118,17 +118,19 @@ async def test_hostile_peer_is_clamped_rate_limited_and_logged(
     assert a._call is not None
     send = a._call.channel.send
     caplog.set_level(logging.WARNING, logger="hapticchat.call.peer")
+    # Counted from here: A's hello is a message in too.
+    before = b.stats.messages_in
 
     for junk in ("{not json", "null", '{"schema":"haptics/1","type":"touch","box":"x"}',
                  "x" * 5000, b"\xff\xfe"):
         send(junk)
-    await wait_for(lambda: b.stats.messages_in >= 5)
+    await wait_for(lambda: b.stats.messages_in >= before + 5)
     assert b.stats.dropped_total == 5
     assert not sink.active
 
     started = time.monotonic()
     await hostile_flood(send, 1000, 1.0)
-    await wait_for(lambda: b.stats.messages_in >= 1005, timeout_s=5.0)
+    await wait_for(lambda: b.stats.messages_in >= before + 1005, timeout_s=5.0)
     elapsed_s = time.monotonic() - started
     accepted = sink.activations
     # The bucket passes its burst (20) plus 60/s of the flood and drops the rest.
@@ -174,6 +176,26 @@ async def test_killing_the_toucher_stops_the_jacket_and_the_wearer_waits_for_a_n
     a2.touch("down", 4, 0.5, 0.5)
     await wait_for(lambda: 4 in sink.active)
     await stop((a2, a2_task), (b, b_task))
+
+
+async def test_cancelling_every_task_mid_call_stops_the_jacket_and_ends_the_peers(
+        call_settings: CallSettings) -> None:
+    """What the event loop does when it shuts down (a test that failed, Ctrl-C): every task is
+    cancelled at once, the sink worker with the rest. The peers still stop the jacket on their
+    way out and end, rather than wait for a worker that is gone."""
+    server = MemorySignalingServer()
+    sink = MemorySink()
+    a = CallPeer(lambda: server.client("r"), call_settings, name="A")
+    b = CallPeer(lambda: server.client("r"), call_settings, sink=sink, name="B")
+    tasks = [await start_peer(a), await start_peer(b)]
+    await connected(a, b)
+    a.touch("down", 2, 0.5, 0.5)
+    await wait_for(lambda: 2 in sink.active)
+    for task in asyncio.all_tasks():
+        if task is not asyncio.current_task():
+            task.cancel()
+    await asyncio.wait_for(asyncio.gather(*tasks, return_exceptions=True), 10.0)
+    assert not sink.active
 
 
 async def test_silent_toucher_is_stopped_by_the_watchdog(call_settings: CallSettings) -> None:
