@@ -182,7 +182,8 @@ async def test_cancelling_every_task_mid_call_stops_the_jacket_and_ends_the_peer
         call_settings: CallSettings) -> None:
     """What the event loop does when it shuts down (a test that failed, Ctrl-C): every task is
     cancelled at once, the sink worker with the rest. The peers still stop the jacket on their
-    way out and end, rather than wait for a worker that is gone."""
+    way out and end, rather than wait for a worker that is gone, or for a close of the
+    connection begun by a task that was cancelled (aiortc's close waits for that one)."""
     server = MemorySignalingServer()
     sink = MemorySink()
     a = CallPeer(lambda: server.client("r"), call_settings, name="A")
