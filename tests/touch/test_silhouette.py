@@ -114,22 +114,30 @@ def test_content_of_the_finger_colour_shaped_like_its_cap_is_filled_by_its_hidde
     assert unfilled is not None and unfilled.tip_v_px < 85, unfilled
 
 
+HOLE_TIP_ROW = 200
+
+
+def tips_with_hole(hole: list[list[float]], without: SilhouetteParams,
+                   ) -> tuple[SilhouetteTip | None, SilhouetteTip | None]:
+    """The tips of a finger ending at `HOLE_TIP_ROW` over a dark screen, with the polygon
+    `hole` of the screen's shade in it: with the default parameters and with `without`."""
+    screen = flat_screen((40, 40, 40))
+    image = scene(screen, HOLE_TIP_ROW)
+    cv2.fillPoly(image, [np.array(hole, np.int32)], (40, 40, 40))
+    return (silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams()),
+            silhouette_tip(image, exact(screen), LEFT, RIGHT, START, without))
+
+
 def test_a_hole_in_the_finger_where_it_matches_the_screen_is_no_cap() -> None:
     """The finger's middle has the screen's shade over rows 60–104 (a triangle widening down
     to 38 of its 60 px, then a straight end): no change there, so the width narrows like a
     cap and widens again. The finger's sides, 11 px or more, enclose that hole: it is filled
     and the tip is found at the cap's end. Without the filling, the hole is taken for the
     tip."""
-    screen = flat_screen((40, 40, 40))
-    tip_row = 200
-    image = scene(screen, tip_row)
-    hole = np.array([[CENTRE, 60], [CENTRE + 19, 100], [CENTRE + 19, 104],
-                     [CENTRE - 19, 104], [CENTRE - 19, 100]], np.int32)
-    cv2.fillPoly(image, [hole], (40, 40, 40))
-    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
-    assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
-    unfilled = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
-                              SilhouetteParams(hole_wall_px=0, middle_wall_px=0))
+    found, unfilled = tips_with_hole(
+        [[CENTRE, 60], [CENTRE + 19, 100], [CENTRE + 19, 104], [CENTRE - 19, 104],
+         [CENTRE - 19, 100]], SilhouetteParams(hole_wall_px=0, middle_wall_px=0))
+    assert found is not None and abs(found.tip_v_px - (HOLE_TIP_ROW + 0.5)) <= 1.5, found
     assert unfilled is not None and unfilled.tip_v_px < 110, unfilled
 
 
@@ -137,16 +145,10 @@ def test_a_hole_across_the_finger_middle_with_a_thin_side_is_no_cap() -> None:
     """The same kind of hole, but reaching to 3 px from the finger's left edge (the nail
     matching the content): too thin a side for the holes of any shape, but the hole covers
     the finger's middle over 40 rows, so it is filled all the same."""
-    screen = flat_screen((40, 40, 40))
-    tip_row = 200
-    image = scene(screen, tip_row)
-    hole = np.array([[CENTRE, 60], [CENTRE + 16, 100], [CENTRE + 16, 104],
-                     [LEFT + 3, 104], [LEFT + 3, 100]], np.int32)
-    cv2.fillPoly(image, [hole], (40, 40, 40))
-    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
-    assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
-    thick_only = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
-                                SilhouetteParams(middle_wall_px=0))
+    found, thick_only = tips_with_hole(
+        [[CENTRE, 60], [CENTRE + 16, 100], [CENTRE + 16, 104], [LEFT + 3, 104],
+         [LEFT + 3, 100]], SilhouetteParams(middle_wall_px=0))
+    assert found is not None and abs(found.tip_v_px - (HOLE_TIP_ROW + 0.5)) <= 1.5, found
     assert thick_only is not None and thick_only.tip_v_px < 110, thick_only
 
 
