@@ -610,6 +610,38 @@ def test_a_faint_stem_without_a_line_under_a_fitted_tip_does_not_carry_it_down()
     assert stem[0] > 130, stem
 
 
+def test_a_faint_gap_across_the_cap_is_crossed_though_the_cap_widens_below_it() -> None:
+    """Changes drawn directly: a finger 60 px wide, its round cap ending at row 110 and its
+    mirror from row 140. Content hides the cap's sides over rows 84–91 and crosses the whole
+    cap over rows 92–99, where the finger differs from it faintly in its middle 40 px and not
+    at all beside them (content differing from the finger in one channel). The silhouette's
+    first waist is that gap, with a w² line above it; the faint silhouette is still two thirds
+    of the finger wide there, so the cap below it, a few px wider than the gap, is followed
+    to its end. Treated as a true waist (no widening allowed), the tip stays at the gap."""
+    change = drawn_finger_change(cap_level=50.0)
+    for row in range(84, 92):                     # the cap's sides faint, narrowing to the gap
+        sides = np.abs(np.arange(change.shape[1]) - 39.5) >= 30 - (row - 83) * 3
+        change[row, sides & (change[row] > 0)] = 10.0
+    change[92:100] = 0.0
+    change[92:100, 20:60] = 10.0                  # over the faint level, under the change level
+    change[140:174, 10:70] = 40.0
+    params = SilhouetteParams()
+    on = change >= params.change_level
+    seen = changes_of(change)
+
+    def as_wide_as_touching(u: float, v: float, width: float) -> float:
+        return 1.0
+
+    counts = on.sum(axis=1).astype(np.float64)
+    found = _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0, params,
+                         as_wide_as_touching)
+    assert found is not None and found[1].fitted and found[1].v < 93, found
+    _, tip = _faint_waist(seen, on, found, 60.0, 0, 0, params, as_wide_as_touching)
+    assert abs(tip.v - 110.5) <= 1.5, tip
+    strict = replace(params, faint_gap_ratio=1.0)
+    assert _faint_waist(seen, on, found, 60.0, 0, 0, strict, as_wide_as_touching) == found
+
+
 def test_the_first_rows_taken_where_a_touch_would_end_do_not_change_the_tip() -> None:
     # The first chunk reaches 40 rows under `touch_row`; a wrong guess, far above or below the
     # tip or ending the chunk inside the cap, costs rows taken again or rows not needed, never

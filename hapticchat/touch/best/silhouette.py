@@ -61,8 +61,9 @@ class SilhouetteParams:
     faint_rows: int = 34            # carry its waist down this many rows at most (or
     faint_far_rows: int = 60        # this many where the finger is wider than
     faint_far_ratio: float = 1.2    # this many touching fingers at the first waist; then
-    faint_widen_ratio: float = 0.1  # it may widen by this share of its width), more
-    faint_min: int = 4              # than this many (a blurred edge's few rows), when ...
+    faint_widen_ratio: float = 0.1  # it may widen by this share of its width, as it may
+    faint_gap_ratio: float = 0.45   # where it is this share of it wide at the first waist),
+    faint_min: int = 4              # more than this many (a blurred edge's few rows), when ...
     faint_cap_ratio: float = 0.25   # ... they make it this share of its width there (a dark
     #                                 cap's underside, not the faint edge of a tilted finger)
     top_rows: int = 8               # rows under the border giving the finger's full width
@@ -253,7 +254,13 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
       error beside the tip), but for `faint_widen_ratio` of the finger's width where the finger
       is too wide at the first waist (the band's faint pixels fill it to a px or two less than
       the rows below: six of those tips 14–30 mm high; 0.06 and 0.08 moved five of the six,
-      0.15 also put two others 12–13 mm off).
+      0.15 also put two others 12–13 mm off), or where the faint silhouette is still
+      `faint_gap_ratio` of the finger's width at the first waist: that waist is then a gap of a
+      few rows across the cap, content differing from the finger in one channel alone (desktop
+      chat-4, frame 280 of seeds 0 and 5, 12.4 mm high; 0.35–0.5 change the same frames of
+      seeds 0–3). Where it is narrower there, the tip is a true waist with a faint lobe below
+      it (0.08 of the width for every finger put two seed-0 tips 12.3 and 12.5 mm low and
+      lost a third).
     Its cap need not give a w² line: a finger whose lower part matches the content shows its
     cap faintly all the way (laptop chat-1 at image (384, 500), 12–14 mm high on every seed
     while a line was required). The other way round, a faint cap with a line above a first
@@ -294,7 +301,8 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     if deeper is None or not waist + params.faint_min < deeper[0] <= waist + reach:
         return found
     smooth = _smooth_widths(clean)
-    widen = params.faint_widen_ratio * full if wide else 0.0
+    gap = smooth[waist] >= params.faint_gap_ratio * full
+    widen = params.faint_widen_ratio * full if wide or gap else 0.0
     if smooth[waist] < params.faint_cap_ratio * full or \
             smooth[waist + 1: deeper[0] + 1].max() > smooth[waist] + widen:
         return found
