@@ -62,7 +62,7 @@ class SilhouetteParams:
     faint_far_rows: int = 60        # this many where the finger is wider than
     faint_far_ratio: float = 1.2    # this many touching fingers at the first waist; then
     faint_widen_ratio: float = 0.1  # it may widen by this share of its width, as it may
-    faint_gap_ratio: float = 0.45   # where it is this share of it wide at the first waist),
+    faint_gap_ratio: float = 0.45   # where the faint one is this share of it at the waist),
     faint_min: int = 4              # more than this many (a blurred edge's few rows), when ...
     faint_cap_ratio: float = 0.25   # ... they make it this share of its width there (a dark
     #                                 cap's underside, not the faint edge of a tilted finger)
