@@ -344,6 +344,19 @@ def test_a_long_neck_under_a_tip_near_the_border_does_not_carry_it_down() -> Non
     assert necked is not None and necked.tip_v_px > tip_row + 5.5, necked
 
 
+def test_a_neck_under_a_tip_near_the_border_widening_a_px_a_row_does_not_carry_it_down() -> None:
+    """Widths drawn directly (desktop seed 4's frame 112): a finger 47 px wide whose cap narrows
+    to its tip at row 10, just under the border; under it a faint mirror's neck 15 px wide
+    widens a pixel a row to 18 and narrows again to the waist at row 20, where the mirror proper
+    begins. The cap's line ends by the neck's first rows. Each row is within a pixel of the
+    one before it, so a test against the row before carried the fit down the whole neck, to a
+    tip 10 rows low; the fit stops where the neck is 2 px wider than its narrowest."""
+    widths = np.array([47, 46, 45, 43, 40, 37, 33, 32, 26, 19, 15, 15, 16, 17, 18, 18, 16, 15,
+                       15, 14, 6, 21, 27, 35, 37, 40, 44, 45, 45, 45], np.float64)
+    tip = _refine(widths, 20, 47.0, SilhouetteParams())
+    assert tip is not None and 9.0 <= tip <= 13.0, tip
+
+
 def test_a_mirror_mostly_hidden_by_bright_content_ends_the_waist_where_it_rises() -> None:
     """Under the tip the mirror shows for 5 rows only, a little wider than the junction (by
     about 0.12 of the finger's width: under the full rise), then a bright band hides it for 10

@@ -708,12 +708,16 @@ def _refine(counts: np.ndarray, waist: int, full: float,
     if waist <= params.neck_rows:
         # Near the border a faint mirror over bright content leaves a long narrow neck under
         # the tip, lowest where the mirror widens (desktop chat-1, 8–10 rows low): the line is
-        # fitted over the cap only, down to where it first stops narrowing (1 px of noise).
+        # fitted over the cap only, down to where it first stops narrowing: where the width
+        # rises over the lowest so far by more than 1 px of noise (a neck widening by a px a
+        # row passed a test against the row before: desktop seed 4's frame 112, 19 mm low).
         below = np.flatnonzero(w < params.waist_ratio * full)
         if below.size:
             k = int(below[0])
-            while k + 1 < w.size and w[k + 1] <= w[k] + 1.0:
+            low = float(w[k])
+            while k + 1 < w.size and w[k + 1] <= low + 1.0:
                 k += 1
+                low = min(low, float(w[k]))
             end = start + k
             use &= rows <= end
     if use.sum() < 3:
