@@ -76,7 +76,10 @@ class SilhouetteParams:
     fit_hi: float = 0.75
     run_slack_px: float = 2.0       # a cap's line over its first run of rows in the band ends
     run_reach_px: float = 4.0       # within this far above or below the run's last row
-    refine_up_px: float = 12.0      # the fitted cap end may lie this far above the waist
+    refine_up_px: float = 13.0      # the fitted cap end may lie this far above the waist
+    #                                 (12 left a line 12.2 rows up unused, the tip 14 mm low
+    #                                 at the waist: laptop seed 2's frame 900; 14 put another
+    #                                 tip 12.3 mm high)
     neck_rows: int = 20             # a waist this near the border: the fit ends where the cap
     #                                 first stops narrowing (the neck of a faint mirror)
     mirror_skip_px: int = 2         # rows under the tip skipped (the tip's own edge)
