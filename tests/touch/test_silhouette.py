@@ -655,6 +655,37 @@ def test_a_faint_gap_across_the_cap_is_crossed_though_the_cap_widens_below_it() 
     assert _faint_waist(seen, on, found, 60.0, 0, 0, strict, as_wide_as_touching) == found
 
 
+def test_a_faint_cap_meeting_its_mirror_wider_than_the_silhouette_waist_is_followed() -> None:
+    """Changes drawn directly: a finger 60 px wide changing the view strongly down to row 86,
+    its round cap below only faintly (content of nearly its colour), and its mirror, strong
+    again, from row 108, where the cap is 26 px wide (0.44 of the finger). The silhouette's
+    own waist is where the strong change stops, 20 rows above the tip. The faint silhouette
+    meets the mirror at its narrowest, its cap's end, above `waist_ratio` (0.4) but under
+    `faint_waist_ratio` (0.5) of the width: that is the tip. Looked for under 0.4, the faint
+    silhouette has no waist, and the tip stays where the strong change stops."""
+    change = np.zeros((200, 80), np.float32)
+    change[:80, 10:70] = 50.0
+    cap = np.zeros(change.shape, np.uint8)
+    cv2.circle(cap, (39, 80), 30, 1, -1)
+    cap[:80] = 0
+    cap[108:] = 0
+    change[cap > 0] = 10.0                  # over the faint level, under the change level
+    change[80:87][cap[80:87] > 0] = 50.0
+    mirror = np.zeros(change.shape, np.uint8)
+    cv2.circle(mirror, (39, 136), 30, 1, -1)
+    mirror[:108] = 0
+    change[mirror > 0] = 40.0
+    change[136:, 10:70] = 40.0
+    params = SilhouetteParams()
+    on = change >= params.change_level
+    seen = changes_of(change)
+    found = (88, _Tip(39.5, 87.0, 60.0, False))
+    _, tip = _faint_waist(seen, on, found, 60.0, 0, 0, params, None)
+    assert abs(tip.v - 108.0) <= 1.5, tip
+    narrow = replace(params, faint_waist_ratio=params.waist_ratio)
+    assert _faint_waist(seen, on, found, 60.0, 0, 0, narrow, None) == found
+
+
 def test_the_first_rows_taken_where_a_touch_would_end_do_not_change_the_tip() -> None:
     # The first chunk reaches 40 rows under `touch_row`; a wrong guess, far above or below the
     # tip or ending the chunk inside the cap, costs rows taken again or rows not needed, never

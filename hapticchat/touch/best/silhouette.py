@@ -28,7 +28,7 @@ to the silhouette continue it down to a waist below, when they still make a cap 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -66,6 +66,7 @@ class SilhouetteParams:
     faint_min: int = 4              # more than this many (a blurred edge's few rows), when ...
     faint_cap_ratio: float = 0.25   # ... they make it this share of its width there (a dark
     #                                 cap's underside, not the faint edge of a tilted finger)
+    faint_waist_ratio: float = 0.5  # the faint silhouette's cap has begun below this share
     top_rows: int = 8               # rows under the border giving the finger's full width
     min_rows: int = 3               # a finger on the screen is this many rows tall under it
     cross_ratio: float = 0.6        # or this wide a share of its border crossing
@@ -264,6 +265,12 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
       seeds 0–3). Where it is narrower there, the tip is a true waist with a faint lobe below
       it (0.08 of the width for every finger put two seed-0 tips 12.3 and 12.5 mm low and
       lost a third).
+    Its waist is looked for under `faint_waist_ratio` of the finger's width, not the
+    silhouette's `waist_ratio`: the faint cap meets its mirror wider than the changed one
+    narrows (laptop user 3 on chat-1, frame 800 of seeds 4 and 5: the cap hidden in a gap of
+    content of its colour under the border, its faint silhouette 0.47 of the width at the
+    tip, 12.4–13.5 mm high; 0.45 found the tip on seed 5 only, 0.5 and 0.55 on both, and
+    none of the three changed another bad frame of seeds 0–5).
     Its cap need not give a w² line: a finger whose lower part matches the content shows its
     cap faintly all the way (laptop chat-1 at image (384, 500), 12–14 mm high on every seed
     while a line was required). The other way round, a faint cap with a line above a first
@@ -284,7 +291,8 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     grown: np.ndarray = joined[labels] | on
     clean = _without_specks(grown, params.speck_px)
     deeper = _first_waist(grown, grown.sum(axis=1).astype(np.float64), clean, full, lo,
-                          start_row, params, width_ratio)
+                          start_row, replace(params, waist_ratio=params.faint_waist_ratio),
+                          width_ratio)
     tip = found[1]
     ratio = 1.0 if width_ratio is None else width_ratio(tip.u, start_row + tip.v, tip.width)
     if deeper is not None and width_ratio is not None and deeper[1].fitted != tip.fitted:
