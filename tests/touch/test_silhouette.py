@@ -65,6 +65,11 @@ def exact(screen: np.ndarray):  # type: ignore[no-untyped-def]
     return lambda v0, v1, u0, u1: screen[v0:v1, u0:u1].astype(np.float32)
 
 
+def touching_60px(u: float, v: float, width: float) -> float:
+    """A touching finger looks 60 px wide everywhere."""
+    return width / 60.0
+
+
 def test_the_tip_of_a_touching_finger_within_a_row_and_its_mirror_seen() -> None:
     screen = flat_screen((40, 40, 40))
     for tip_row in (80, 130, 200):
@@ -401,9 +406,6 @@ def test_a_waist_in_a_neck_far_too_narrow_for_a_touch_gives_way_to_the_soft_one_
         on[v, 10 + (60 - w) // 2: 10 + (60 - w) // 2 + w] = True
     counts = on.sum(axis=1).astype(np.float64)
 
-    def touching_60px(u: float, v: float, width: float) -> float:
-        return width / 60.0
-
     unfitted = SilhouetteParams(fit_lo=0.9, fit_hi=0.95)
     found = _first_waist(on, counts, _without_specks(on, unfitted.speck_px), 60.0, 0, 0,
                          unfitted, touching_60px)
@@ -571,6 +573,19 @@ def changes_of(change: np.ndarray) -> _Changes:
     return _Changes(0, rows, np.zeros((rows, cols, 3), np.float32),
                     np.zeros((rows + 4, cols, 3), np.float32), change)
 
+
+def drawn_first_waist(change: np.ndarray, params: SilhouetteParams,
+                      width_ratio: WidthRatio) -> tuple[np.ndarray, _Changes,
+                                                        tuple[int, _Tip] | None]:
+    """The silhouette of a drawn change map (its finger 60 px wide), the map as the
+    silhouette's changes, and the silhouette's first waist."""
+    on = change >= params.change_level
+    counts = on.sum(axis=1).astype(np.float64)
+    found = _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0, params,
+                         width_ratio)
+    return on, changes_of(change), found
+
+
 def test_a_faint_cap_with_a_line_above_an_unfitted_waist_is_the_tip() -> None:
     """Changes drawn directly: a finger 60 px wide changing the view strongly down to row 80,
     its round cap (ending at row 110) only faintly, then a patch of prediction error under it
@@ -582,9 +597,6 @@ def test_a_faint_cap_with_a_line_above_an_unfitted_waist_is_the_tip() -> None:
     change[124:140, 10:70] = 40.0
     on = change >= SilhouetteParams().change_level
     seen = changes_of(change)
-
-    def touching_60px(u: float, v: float, width: float) -> float:
-        return width / 60.0
 
     for fitted in (False, True):
         found = (123, _Tip(39.5, 123.5, 9.0, fitted))
@@ -607,15 +619,7 @@ def test_a_faint_stem_without_a_line_under_a_fitted_tip_does_not_carry_it_down()
     change[108:134, 32:48] = 10.0               # over the faint level, under the change level
     change[140:174, 10:70] = 40.0
     params = SilhouetteParams()
-    on = change >= params.change_level
-    seen = changes_of(change)
-
-    def touching_60px(u: float, v: float, width: float) -> float:
-        return width / 60.0
-
-    counts = on.sum(axis=1).astype(np.float64)
-    found = _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0, params,
-                         touching_60px)
+    on, seen, found = drawn_first_waist(change, params, touching_60px)
     assert found is not None and found[1].fitted and abs(found[1].v - 110.5) <= 1.5, found
     assert _faint_waist(seen, on, found, 60.0, 0, 0, params, touching_60px) == found
     unfitted = (found[0], replace(found[1], fitted=False))
@@ -639,15 +643,11 @@ def test_a_faint_gap_across_the_cap_is_crossed_though_the_cap_widens_below_it() 
     change[92:100, 20:60] = 10.0                  # over the faint level, under the change level
     change[140:174, 10:70] = 40.0
     params = SilhouetteParams()
-    on = change >= params.change_level
-    seen = changes_of(change)
 
     def as_wide_as_touching(u: float, v: float, width: float) -> float:
         return 1.0
 
-    counts = on.sum(axis=1).astype(np.float64)
-    found = _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0, params,
-                         as_wide_as_touching)
+    on, seen, found = drawn_first_waist(change, params, as_wide_as_touching)
     assert found is not None and found[1].fitted and found[1].v < 93, found
     _, tip = _faint_waist(seen, on, found, 60.0, 0, 0, params, as_wide_as_touching)
     assert abs(tip.v - 110.5) <= 1.5, tip
