@@ -19,6 +19,7 @@ from hapticchat.touch.best.silhouette import (
     _first_waist,
     _refine,
     _Tip,
+    _without_side_pieces,
     _without_specks,
     change_map,
     silhouette_tip,
@@ -459,6 +460,44 @@ def test_a_thin_line_across_the_finger_is_not_the_cap_first_run() -> None:
     ended[19:27] = 4.0                  # down to where the cap's rows enter the band
     early = _refine(ended, 42, 60.0, params)
     assert early is not None and early < 23.0, early
+
+
+def dark_cap_with_a_line_beside_it() -> tuple[np.ndarray, np.ndarray]:
+    """(screen, frame): a finger whose mirror does not show (a dark finger on light content)
+    and a line the prediction misses (a content edge) beginning beside its cap 8 rows above
+    its end (row 150), 4 px wide there, running down and across under the tip for 50 rows and
+    thinning to 2 px."""
+    screen = flat_screen((40, 40, 40))
+    image = scene(screen, 150, mirror_share=0.0)
+    for k in range(50):
+        left = 70 + 0.5 * k
+        width = 4 - 2 * max(k - 10, 0) / 39
+        image[142 + k, round(left): round(left + width)] = (90, 90, 90)
+    return screen, image
+
+
+def test_a_thin_line_beside_the_cap_running_on_under_it_does_not_carry_the_tip_down() -> None:
+    screen, image = dark_cap_with_a_line_beside_it()
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - 150.5) <= 2.0, found
+    # The line thins out downwards: kept, its lowest rows are the waist.
+    kept = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                          SilhouetteParams(side_rows=0))
+    assert kept is not None and kept.tip_v_px > 180.0, kept
+
+
+def test_only_thin_pieces_begun_beside_the_finger_are_dropped_and_only_below_its_end() -> None:
+    on = np.zeros((120, 70), bool)
+    on[:40, 10:50] = True               # the finger, 40 px wide, ...
+    on[40:50, 20:40] = True             # ... its cap ending at row 49
+    on[53:90, 15:38] = True             # its mirror, from 3 rows under it
+    on[30:100, 2:5] = True              # a line 3 px wide beside it, from row 30
+    on[30:70, 52:62] = True             # a piece 10 px wide beside it, from row 30
+    on[42:80, 66:69] = True             # a line from row 42, 7 rows above the finger's end
+    kept = _without_side_pieces(on, SilhouetteParams())
+    dropped = on & ~kept
+    assert dropped[50:100, 2:5].all() and not dropped[:, 5:].any()
+    assert not dropped[:50].any()
 
 
 def test_changes_extended_chunk_by_chunk_are_those_made_at_once() -> None:

@@ -106,6 +106,9 @@ class SilhouetteParams:
     middle_rows: int = 14           # covers this many rows of a column in the crossing's
     middle_share: float = 0.3       # middle (this share of its width)
     bridge_px: int = 9              # the finger's width runs across gaps narrower than this
+    side_rows: int = 8              # a piece of change beside the finger, begun this far
+    side_ratio: float = 0.1         # above its end and narrower than this share of it, is no
+    #                                 mirror (0 rows: none dropped)
     speck_px: int = 3               # changed runs shorter than this along a row are noise
     cross_full_ratio: float = 0.85  # the finger is at least this share of its crossing wide
     border_gap_ratio: float = 0.75  # a tip at the border: its mirror returns this many
@@ -456,8 +459,9 @@ def _silhouette(seen: _Changes, params: SilhouetteParams) -> tuple[np.ndarray, n
     change there, but the finger still hides the band's top and bottom edges: rows of the
     prediction two apart differ by `edge_level`, the frame's (within `shift_px` rows) by less
     than `edge_keep` of that. Between two such hidden edges of a column at most `fill_rows`
-    apart, the finger covers the content. Changed runs shorter than `speck_px` along a row
-    are dropped from the second mask returned."""
+    apart, the finger covers the content. Thin pieces beside the finger, not joined to it,
+    are dropped below its end (`_without_side_pieces`). Changed runs shorter than `speck_px`
+    along a row are dropped from the second mask returned."""
     on: np.ndarray = seen.change >= params.change_level
     if params.fill_rows > 0 and seen.region.shape[0] >= 3:
         on = _fill_hidden_bands(on, seen.region, seen.empty, params)
@@ -466,7 +470,53 @@ def _silhouette(seen: _Changes, params: SilhouetteParams) -> tuple[np.ndarray, n
     if params.middle_wall_px > 0:
         on = _fill_middle_holes(on, params.middle_wall_px, params.middle_rows,
                                 params.middle_share)
+    if params.side_rows > 0:
+        on = _without_side_pieces(on, params)
     return on, _without_specks(on, params.speck_px)
+
+
+def _without_side_pieces(on: np.ndarray, params: SilhouetteParams) -> np.ndarray:
+    """`on` without, below the finger's last row, the thin pieces beside it.
+
+    The finger is the changes joined to the region's top row. A touching tip's mirror begins
+    at the tip and a hovering one's below it, so a piece not joined to the finger that begins
+    more than `side_rows` above its last row is no mirror; on average narrower than
+    `side_ratio` of the finger's width it is a line of prediction error along a content edge
+    (laptop chat-1, user 9, frame 1249 of seed 4: under a dark cap on white, whose mirror does
+    not show, such a line 10 px wide ran on 50 rows below the cap's end, and the tip went down
+    with it, 12.4 mm low). Only its rows below the finger's end are dropped; those above it
+    count with the cap's rows as before. A wide piece is the cap itself, cut off from the
+    finger where the finger's middle matches the content (frame 1192 of seed 2)."""
+    count, labels = cv2.connectedComponents(on.view(np.uint8), connectivity=8)
+    if count <= 2:
+        return on
+    finger = np.flatnonzero(np.bincount(labels[0], minlength=count)[1:]) + 1
+    if finger.size == 0:
+        return on
+    _, end = _row_span(labels == finger[0] if finger.size == 1 else np.isin(labels, finger))
+    cut = end - params.side_rows
+    if end + 1 >= on.shape[0] or cut <= 0:
+        return on
+    below = np.bincount(labels[end + 1:].ravel(), minlength=count) > 0
+    below[0] = False
+    full = float(on[: params.top_rows].sum(axis=1).max())
+    kept = on
+    for piece in np.flatnonzero(below):
+        if not (labels[:cut] == piece).any():
+            continue                    # begun under the finger's end, or at most `side_rows`
+        mask = labels == piece          # above it
+        top, bottom = _row_span(mask)
+        if np.count_nonzero(mask) < params.side_ratio * full * (bottom - top + 1):
+            if kept is on:
+                kept = on.copy()
+            kept[end + 1:] &= ~mask[end + 1:]
+    return kept
+
+
+def _row_span(mask: np.ndarray) -> tuple[int, int]:
+    """The first and last rows of a (bool) mask holding any of it."""
+    rows = np.flatnonzero(cv2.reduce(mask.view(np.uint8), 1, cv2.REDUCE_MAX))
+    return int(rows[0]), int(rows[-1])
 
 
 def _fill_holes(on: np.ndarray, wall_px: int) -> np.ndarray:
