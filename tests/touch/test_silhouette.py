@@ -13,6 +13,7 @@ from hapticchat.touch.best.silhouette import (
     SilhouetteTip,
     WidthRatio,
     _Changes,
+    _dim_waist,
     _faint_waist,
     _fill_holes,
     _fill_middle_holes,
@@ -723,6 +724,35 @@ def test_a_faint_cap_meeting_its_mirror_wider_than_the_silhouette_waist_is_follo
     assert abs(tip.v - 108.0) <= 1.5, tip
     narrow = replace(params, faint_waist_ratio=params.waist_ratio)
     assert _faint_waist(seen, on, found, 60.0, 0, 0, narrow, None) == found
+
+
+def test_a_cap_under_the_faint_level_is_found_where_the_screen_beside_is_quiet() -> None:
+    """Changes drawn directly: a finger 60 px wide changing the view strongly down to row 80,
+    its round cap (ending at row 110) by 6 levels only (content of nearly its colour), under
+    the faint level, and its mirror from row 111. A tip at row 81 without a w² line, where
+    the finger looks two thirds of a touching one's width, is doubtful: with the screen beside
+    it quiet (noise 1, a level of 4), the cap is followed to its end. Beside a noisier screen
+    (noise 3: a level of 9), where no noise is measured, or for a tip with a line or as wide
+    as a touching finger, it stays."""
+    change = drawn_finger_change(cap_level=6.0)
+    change[111:150, 10:70] = 40.0
+    params = SilhouetteParams()
+    on = change >= params.change_level
+    seen = changes_of(change)
+    found = (81, _Tip(39.5, 81.5, 40.0, False))
+
+    def dim(found: tuple[int, _Tip], noise: float | None) -> tuple[int, _Tip]:
+        return _dim_waist(seen, on, found, found, 60.0, 0, 0, params, touching_60px,
+                          lambda waist: noise)
+
+    _, tip = dim(found, 1.0)
+    assert abs(tip.v - 110.5) <= 1.5 and tip.fitted, tip
+    assert dim(found, 3.0) == found
+    assert dim(found, None) == found
+    fitted = (81, replace(found[1], fitted=True))
+    assert dim(fitted, 1.0) == fitted
+    as_wide_as_touching = (81, replace(found[1], width=60.0))
+    assert dim(as_wide_as_touching, 1.0) == as_wide_as_touching
 
 
 def test_the_first_rows_taken_where_a_touch_would_end_do_not_change_the_tip() -> None:

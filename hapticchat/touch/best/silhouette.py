@@ -67,6 +67,13 @@ class SilhouetteParams:
     faint_cap_ratio: float = 0.25   # ... they make it this share of its width there (a dark
     #                                 cap's underside, not the faint edge of a tilted finger)
     faint_waist_ratio: float = 0.5  # the faint silhouette's cap has begun below this share
+    dim_off: float = 0.2            # a tip without a cap line where the finger looks this far
+    #                                 (|log| of the width ratio) from a touching one is looked
+    dim_noise_ratio: float = 3.0    # for again with pixels changed this many times the noise
+    dim_level: float = 4.0          # beside the finger, and at least this much (0–255),
+    noise_gap_px: int = 8           # the noise measured from this far beside the crossing
+    noise_side_px: int = 24         # over this many columns each side, in the rows
+    noise_rows: int = 30            # around the waist (a third of them above it)
     top_rows: int = 8               # rows under the border giving the finger's full width
     min_rows: int = 3               # a finger on the screen is this many rows tall under it
     cross_ratio: float = 0.6        # or this wide a share of its border crossing
@@ -174,7 +181,12 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
         full = max(full, params.cross_full_ratio * (hi - lo))
         found = _first_waist(on, counts, clean, full, lo, start_row, params, width_ratio)
         if found is not None and params.faint_level < params.change_level:
+            first_waist = found
             found = _faint_waist(seen, on, found, full, lo, start_row, params, width_ratio)
+            if params.dim_level < params.faint_level:
+                found = _dim_waist(seen, on, first_waist, found, full, lo, start_row, params,
+                                   width_ratio, lambda waist: _noise_beside(
+                                       image, expect, (lo, hi), start_row + waist, params))
         complete = start_row + rows >= height
         if complete or (found is not None and found[0] + params.chunk_margin < rows):
             break
@@ -321,6 +333,61 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
             smooth[waist + 1: deeper[0] + 1].max() > smooth[waist] + widen:
         return found
     return deeper
+
+
+def _dim_waist(seen: _Changes, on: np.ndarray, first_waist: tuple[int, _Tip],
+               found: tuple[int, _Tip], full: float, lo: int, start_row: int,
+               params: SilhouetteParams, width_ratio: WidthRatio | None,
+               noise_at: Callable[[int], float | None]) -> tuple[int, _Tip]:
+    """`found`, or the faint waist below `first_waist` of pixels changed less than
+    `faint_level` but well above the noise beside the finger (`noise_at(waist)`).
+
+    A tip without a w² line where the finger looks far from a touching one's width (`dim_off`)
+    may be no cap's end: a finger of about the content's colour changes it by less than
+    `faint_level` over most of its cap (laptop user 5 on chat-1, seed 3's frame 927: only the
+    cap's lower lobe and its side showed, its tip 23 mm high and 0.70 of a touching finger's
+    width). Where the screen beside the finger is quiet, its change beside the crossing
+    (`noise_gap_px` off, `noise_side_px` wide, over `noise_rows` rows round its waist) gives
+    the level that still shows the cap: `dim_noise_ratio` times its median, at least
+    `dim_level`. The faint silhouette is grown again from the first waist at that level, and
+    its waist is taken when it lies lower and the finger looks nearer a touching one's width
+    there. A tip with a line, or with a plausible width, stays: a dimmer level also joins
+    caps to prediction errors and faint mirrors below them (seeds 0–5 with every tip looked
+    at again: 25 touches went wrong, 17 of them reported 12–19 mm low; with the line's test
+    alone, 1; a near-perfect desktop tip on chat-3 without the width's went 7–8 mm low)."""
+    if found[1].fitted or width_ratio is None:
+        return found
+    off = _off(width_ratio(found[1].u, start_row + found[1].v, found[1].width))
+    if off <= params.dim_off:
+        return found
+    noise = noise_at(found[0])
+    level = params.faint_level if noise is None else max(params.dim_level,
+                                                         params.dim_noise_ratio * noise)
+    if level >= params.faint_level:
+        return found                    # the screen beside it is no quieter
+    dim = _faint_waist(seen, on, first_waist, full, lo, start_row,
+                       replace(params, faint_level=level), width_ratio)
+    if dim[0] <= found[0] or \
+            _off(width_ratio(dim[1].u, start_row + dim[1].v, dim[1].width)) >= off:
+        return found
+    return dim
+
+
+def _noise_beside(image: np.ndarray, expect: ExpectFn, columns: tuple[int, int], waist_v: int,
+                  params: SilhouetteParams) -> float | None:
+    """The median change of the screen beside the crossing `columns` (lo, hi) in the rows
+    round image row `waist_v`, or None where neither side is in the image."""
+    height, width = image.shape[:2]
+    above = params.noise_rows // 3
+    v0, v1 = max(waist_v - above, 0), min(waist_v + params.noise_rows - above, height)
+    lo, hi = columns
+    sides = []
+    for u0, u1 in ((lo - params.noise_gap_px - params.noise_side_px, lo - params.noise_gap_px),
+                   (hi + params.noise_gap_px, hi + params.noise_gap_px + params.noise_side_px)):
+        u0, u1 = max(u0, 0), min(u1, width)
+        if u1 - u0 >= 4 and v1 - v0 >= 8:
+            sides.append(change_map(image, expect, v0, v1, u0, u1, params.shift_px).ravel())
+    return float(np.median(np.concatenate(sides))) if sides else None
 
 
 def _border_tip(on: np.ndarray, counts: np.ndarray, tall: int, cross: int, lo: int,
