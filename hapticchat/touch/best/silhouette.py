@@ -225,7 +225,7 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
         tip = _tip_at(on, counts, waist, full, lo, params)
         if tip is None:
             continue
-        ratio = 1.0 if width_ratio is None else width_ratio(tip.u, start_row + tip.v, tip.width)
+        ratio = _ratio(tip, start_row, width_ratio)
         if soft and not tip.fitted:
             # Held for a full waist below it where the finger looks far too narrow: that one
             # lies in a neck under the tip (a mirror mostly hidden, or prediction error), and
@@ -241,6 +241,11 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
         if ratio <= params.soft_width_ratio and (aside is None or off < aside[0]):
             aside = off, waist, tip
     return None if aside is None else (aside[1], aside[2])
+
+
+def _ratio(tip: _Tip, start_row: int, width_ratio: WidthRatio | None) -> float:
+    """How many touching fingers wide the finger looks at `tip` (1 when not known)."""
+    return 1.0 if width_ratio is None else width_ratio(tip.u, start_row + tip.v, tip.width)
 
 
 def _off(ratio: float) -> float:
@@ -309,12 +314,12 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
                           start_row, replace(params, waist_ratio=params.faint_waist_ratio),
                           width_ratio)
     tip = found[1]
-    ratio = 1.0 if width_ratio is None else width_ratio(tip.u, start_row + tip.v, tip.width)
+    ratio = _ratio(tip, start_row, width_ratio)
     if deeper is not None and width_ratio is not None and deeper[1].fitted != tip.fitted:
         # Of a waist with a w² line and one without, the one where the finger looks nearer a
         # touching one's width: a faint cap above a neck of prediction error, or a fitted tip
         # above a faint stem of it.
-        other = width_ratio(deeper[1].u, start_row + deeper[1].v, deeper[1].width)
+        other = _ratio(deeper[1], start_row, width_ratio)
         if deeper[0] < waist and deeper[1].fitted and _off(other) < _off(ratio):
             return deeper
         if deeper[0] > waist and tip.fitted and _off(other) > _off(ratio):
@@ -357,7 +362,7 @@ def _dim_waist(seen: _Changes, on: np.ndarray, first_waist: tuple[int, _Tip],
     alone, 1; a near-perfect desktop tip on chat-3 without the width's went 7–8 mm low)."""
     if found[1].fitted or width_ratio is None:
         return found
-    off = _off(width_ratio(found[1].u, start_row + found[1].v, found[1].width))
+    off = _off(_ratio(found[1], start_row, width_ratio))
     if off <= params.dim_off:
         return found
     noise = noise_at(found[0])
@@ -368,7 +373,7 @@ def _dim_waist(seen: _Changes, on: np.ndarray, first_waist: tuple[int, _Tip],
     dim = _faint_waist(seen, on, first_waist, full, lo, start_row,
                        replace(params, faint_level=level), width_ratio)
     if dim[0] <= found[0] or \
-            _off(width_ratio(dim[1].u, start_row + dim[1].v, dim[1].width)) >= off:
+            _off(_ratio(dim[1], start_row, width_ratio)) >= off:
         return found
     return dim
 
