@@ -357,9 +357,10 @@ def _dim_waist(seen: _Changes, on: np.ndarray, first_waist: tuple[int, _Tip],
     `dim_level`. The faint silhouette is grown again from the first waist at that level, and
     its waist is taken when it lies lower and the finger looks nearer a touching one's width
     there. A tip with a line, or with a plausible width, stays: a dimmer level also joins
-    caps to prediction errors and faint mirrors below them (seeds 0–5 with every tip looked
-    at again: 25 touches went wrong, 17 of them reported 12–19 mm low; with the line's test
-    alone, 1; a near-perfect desktop tip on chat-3 without the width's went 7–8 mm low)."""
+    caps to prediction errors and faint mirrors below them (seeds 0–5: looking again at every
+    tip, 25 touches went wrong, 17 of them 12–19 mm low; at every tip without a line, 1, 12.2
+    mm low where the finger looked further from a touching one's width; without `dim_off`, a
+    desktop tip on chat-3 went from 0.1 to 7–8 mm low)."""
     if found[1].fitted or width_ratio is None:
         return found
     off = _off(_ratio(found[1], start_row, width_ratio))
@@ -390,7 +391,7 @@ def _noise_beside(image: np.ndarray, expect: ExpectFn, columns: tuple[int, int],
     for u0, u1 in ((lo - params.noise_gap_px - params.noise_side_px, lo - params.noise_gap_px),
                    (hi + params.noise_gap_px, hi + params.noise_gap_px + params.noise_side_px)):
         u0, u1 = max(u0, 0), min(u1, width)
-        if u1 - u0 >= 4 and v1 - v0 >= 8:
+        if u1 - u0 >= 4 and v1 - v0 >= 8:      # else too little of it to measure
             sides.append(change_map(image, expect, v0, v1, u0, u1, params.shift_px).ravel())
     return float(np.median(np.concatenate(sides))) if sides else None
 
