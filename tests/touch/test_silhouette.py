@@ -488,6 +488,10 @@ def test_a_thin_line_beside_the_cap_running_on_under_it_does_not_carry_the_tip_d
 
 
 def test_only_thin_pieces_begun_beside_the_finger_are_dropped_and_only_below_its_end() -> None:
+    """A silhouette drawn directly. Only the line begun 19 rows above the finger's end, 3 px
+    wide (under a tenth of the finger), loses its rows below that end; the 10 px piece (it
+    could be a cap cut off from the finger), the line begun within `side_rows` of the end and
+    the mirror stay."""
     on = np.zeros((120, 70), bool)
     on[:40, 10:50] = True               # the finger, 40 px wide, ...
     on[40:50, 20:40] = True             # ... its cap ending at row 49
