@@ -707,14 +707,9 @@ def test_a_faint_cap_meeting_its_mirror_wider_than_the_silhouette_waist_is_follo
     meets the mirror at its narrowest, its cap's end, above `waist_ratio` (0.4) but under
     `faint_waist_ratio` (0.5) of the width: that is the tip. Looked for under 0.4, the faint
     silhouette has no waist, and the tip stays where the strong change stops."""
-    change = np.zeros((200, 80), np.float32)
-    change[:80, 10:70] = 50.0
-    cap = np.zeros(change.shape, np.uint8)
-    cv2.circle(cap, (39, 80), 30, 1, -1)
-    cap[:80] = 0
-    cap[108:] = 0
-    change[cap > 0] = 10.0                  # over the faint level, under the change level
-    change[80:87][cap[80:87] > 0] = 50.0
+    change = drawn_finger_change(cap_level=10.0)  # over the faint level, under the change level
+    change[80:87][change[80:87] > 0] = 50.0
+    change[108:] = 0.0
     mirror = np.zeros(change.shape, np.uint8)
     cv2.circle(mirror, (39, 136), 30, 1, -1)
     mirror[:108] = 0
