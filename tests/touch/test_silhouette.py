@@ -19,7 +19,9 @@ from hapticchat.touch.best.silhouette import (
     _fill_middle_holes,
     _first_waist,
     _refine,
+    _silhouette,
     _Tip,
+    _under_hidden_band,
     _without_side_pieces,
     _without_specks,
     change_map,
@@ -752,6 +754,70 @@ def test_a_cap_under_the_faint_level_is_found_where_the_screen_beside_is_quiet()
     assert dim(fitted, 1.0) == fitted
     as_wide_as_touching = (81, replace(found[1], width=60.0))
     assert dim(as_wide_as_touching, 1.0) == as_wide_as_touching
+
+
+def cap_hidden_in_a_band(shift_px: int = 0) -> _Changes:
+    """Changes drawn directly (200 × 80), with the frame and prediction of a band: a finger 60
+    px wide changing the view strongly down to row 80, its round cap ending at row 110 and its
+    mirror from row 111. A band of the finger's colour in the prediction (rows 94–102) hides
+    the cap's lower half: the change fades into it from the sides (to row 93), nothing changes
+    in the band, and the cap's last rows (103–110) show again, `shift_px` to the right. The
+    frame keeps neither of the band's edges in the 14 columns under the cap's middle."""
+    change = np.zeros((200, 80), np.float32)
+    change[:80, 10:70] = 50.0
+    faded = np.zeros(change.shape, np.uint8)
+    cv2.ellipse(faded, (39, 80), (30, 13), 0, 0, 180, 1, -1)
+    change[80:94][faded[80:94] > 0] = 50.0
+    cap = np.zeros(change.shape, np.uint8)
+    cv2.circle(cap, (39 + shift_px, 80), 30, 1, -1)
+    change[103:111][cap[103:111] > 0] = 40.0
+    mirror = np.zeros(change.shape, np.uint8)
+    cv2.circle(mirror, (39, 141), 30, 1, -1)
+    change[111:][mirror[111:] > 0] = 40.0
+    change[141:, 10:70] = 40.0
+    rows, cols = change.shape
+    empty = np.full((rows + 4, cols, 3), 40.0, np.float32)   # prediction rows −2 .. rows + 1
+    empty[94 + 2: 103 + 2] = 120.0
+    region = empty[2: rows + 2].copy()
+    region[88:109, 33:47] = 120.0
+    return _Changes(0, rows, region, empty, change)
+
+
+def test_a_cap_hidden_in_a_band_is_found_under_the_band_it_covers() -> None:
+    """On `cap_hidden_in_a_band`, the silhouette's waist is where the change fades, at the
+    band's top, where the finger looks 1.5 touching fingers wide. The band's fill runs on
+    under it: the finger covers the band's lower edge, and the cap's end under the band is
+    the tip. It stays at the waist where the finger looks about as wide as a touching one
+    there, where the frame shows the band's edges (no fill), and where the cap's last rows lie
+    a third of the finger's width aside."""
+    params = SilhouetteParams()
+
+    def too_wide_high(u: float, v: float, width: float) -> float:
+        return 1.5 if v < 100 else 1.2
+
+    def tips(seen: _Changes, width_ratio: WidthRatio) -> tuple[tuple[int, _Tip] | None,
+                                                                tuple[int, _Tip] | None]:
+        on, clean = _silhouette(seen, params)
+        counts = on.sum(axis=1).astype(np.float64)
+        found = _first_waist(on, counts, clean, 60.0, 0, 0, params, width_ratio)
+        if found is None:
+            return None, None
+        return found, _under_hidden_band(seen, on, clean, found, 60.0, 0, 0, params,
+                                         width_ratio)
+
+    found, under = tips(cap_hidden_in_a_band(), too_wide_high)
+    assert found is not None and found[1].v < 100, found
+    assert under is not None and abs(under[1].v - 110.5) <= 1.5, under
+    assert abs(under[1].u - 39.5) <= 1.5 and under[1].width == found[1].width, under
+
+    found, under = tips(cap_hidden_in_a_band(), lambda u, v, width: 1.2)
+    assert found is not None and under == found
+    edges_shown = cap_hidden_in_a_band()
+    edges_shown.region[:] = edges_shown.empty[2:-2]
+    found, under = tips(edges_shown, too_wide_high)
+    assert found is not None and found[1].v < 100 and under == found
+    found, under = tips(cap_hidden_in_a_band(shift_px=20), too_wide_high)
+    assert found is not None and found[1].v < 100 and under == found
 
 
 def test_the_first_rows_taken_where_a_touch_would_end_do_not_change_the_tip() -> None:

@@ -113,6 +113,12 @@ class SilhouetteParams:
     middle_rows: int = 14           # covers this many rows of a column in the crossing's
     middle_share: float = 0.3       # middle (this share of its width)
     bridge_px: int = 9              # the finger's width runs across gaps narrower than this
+    band_tip_ratio: float = 1.4     # a tip where the finger looks this many touching fingers
+    band_rows: int = 4              # wide, with this many rows under it mostly (this share)
+    band_share: float = 0.6         # a hidden band's fill, lies under the band: its narrowest
+    band_reach_rows: int = 12       # row this near under the fill, if that is nearer a
+    band_shift_ratio: float = 0.2   # touching one's width and this near the tip's column
+    #                                 (a share of the finger's width; 0 ratio: not looked for)
     side_rows: int = 8              # a piece of change beside the finger, begun this far
     side_ratio: float = 0.1         # above its end and narrower than this share of it, is no
     #                                 mirror (0 rows: none dropped)
@@ -187,6 +193,9 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
                 found = _dim_waist(seen, on, first_waist, found, full, lo, start_row, params,
                                    width_ratio, lambda waist: _noise_beside(
                                        image, expect, (lo, hi), start_row + waist, params))
+            if params.band_tip_ratio > 0:
+                found = _under_hidden_band(seen, on, clean, found, full, lo, start_row,
+                                           params, width_ratio)
         complete = start_row + rows >= height
         if complete or (found is not None and found[0] + params.chunk_margin < rows):
             break
@@ -377,6 +386,75 @@ def _dim_waist(seen: _Changes, on: np.ndarray, first_waist: tuple[int, _Tip],
             _off(_ratio(dim[1], start_row, width_ratio)) >= off:
         return found
     return dim
+
+
+def _under_hidden_band(seen: _Changes, on: np.ndarray, clean: np.ndarray,
+                       found: tuple[int, _Tip], full: float, lo: int, start_row: int,
+                       params: SilhouetteParams,
+                       width_ratio: WidthRatio | None) -> tuple[int, _Tip]:
+    """`found`, or the cap's end under a hidden band that the finger covers below its waist.
+
+    A band of content of the finger's colour can hide a cap's lower half: the change fades
+    into the band gradually, like a round cap, and the waist is taken there (laptop user 2 on
+    chat-1, frames 758 and 761 of seeds 1 and 5: within 0–8 levels of the band, the tip 14
+    rows, 16.7 mm, high). But the band's fill (`_fill_hidden_bands`) goes on under that
+    waist: the finger hides the band's lower edge, so it reaches below it, and its last rows
+    show again over the content there, narrowing to where the mirror begins. Where the
+    finger at the waist looks more than `band_tip_ratio` touching fingers wide (a tip that
+    high would be narrower) and at least `band_share` of the silhouette in the `band_rows`
+    rows under the waist is fill, the narrowest row within `band_reach_rows` under the fill's
+    end, before the width rises by `soft_rise_ratio`, is the tip when the finger looks nearer
+    a touching one's width there and it lies within `band_shift_ratio` of the finger's width
+    of the tip's column. Without the width test 16 other touches went wrong on seeds 0–5
+    (desktop chat-3, and chat-1's point at (100, 530), where the band lies across the contact
+    point, its lower edge hidden by the mirror); without the column test 2 (that point again:
+    the fill was a bar 30 px beside the tip); with both, these two frames alone change."""
+    waist, tip = found
+    if width_ratio is None or _ratio(tip, start_row, width_ratio) <= params.band_tip_ratio:
+        return found
+    n = on.shape[0]
+    under = slice(waist + 1, waist + 1 + params.band_rows)
+    if waist + 1 + params.band_rows > n:
+        return found
+    fill = _fill_hidden_bands(np.zeros_like(on), seen.region, seen.empty, params)
+    fill &= seen.change < params.change_level
+    shown = int(np.count_nonzero(on[under]))
+    if shown == 0 or np.count_nonzero(fill[under]) < params.band_share * shown:
+        return found
+    cols = np.flatnonzero(fill[under].any(axis=0))
+    band_end = int(np.median(_run_ends(fill[waist + 1:, cols]))) + waist + 1
+    top = band_end + 1
+    # The widths from the fill's end on (its last row's real width, not a zero, in the mean).
+    smooth = _smooth_widths(clean[band_end:])[1:]
+    if smooth.size < params.band_reach_rows:
+        return found
+    # The cap's last rows widen out of the fill, then narrow to its end.
+    peak = int(np.argmax(smooth[:6]))
+    end, lowest = _before_rise(smooth, peak, float(smooth[peak]), params.soft_rise_ratio * full)
+    row = _lowest_row(smooth, peak, end, lowest)
+    if row > params.band_reach_rows or end + 1 >= smooth.size or lowest >= smooth[peak]:
+        return found
+    counts = on[top:].sum(axis=1).astype(np.float64)
+    deeper = _tip_at(on[top:], counts, row, full, lo, params)
+    if deeper is None or abs(deeper.u - tip.u) > params.band_shift_ratio * tip.width:
+        return found
+    # Its width is the finger's above the cap, which these rows do not show.
+    deeper = replace(deeper, v=deeper.v + top, width=tip.width)
+    ratio = _ratio(deeper, start_row, width_ratio)
+    if ratio > params.max_width_ratio or _off(ratio) >= _off(_ratio(tip, start_row,
+                                                                    width_ratio)):
+        return found
+    return row + top, deeper
+
+
+def _run_ends(mask: np.ndarray) -> np.ndarray:
+    """Per column of `mask` (each with a set pixel), the last row of its first run."""
+    first = np.argmax(mask, axis=0)
+    rows = np.arange(mask.shape[0])[:, None]
+    after = (rows >= first[None, :]) & ~mask
+    ends: np.ndarray = np.where(after.any(axis=0), np.argmax(after, axis=0) - 1,
+                                mask.shape[0] - 1)
+    return ends
 
 
 def _noise_beside(image: np.ndarray, expect: ExpectFn, columns: tuple[int, int], waist_v: int,
