@@ -366,6 +366,27 @@ def test_a_neck_under_a_tip_near_the_border_widening_a_px_a_row_does_not_carry_i
     assert tip is not None and 9.0 <= tip <= 13.0, tip
 
 
+def test_a_neck_holding_its_width_under_a_tip_near_the_border_does_not_carry_it_down() -> None:
+    """Widths drawn directly (desktop seed 2's frame 126): the crossing makes the finger 45 px
+    wide; its cap narrows gradually to 16 px at row 4, 4 rows under the border, where the tip
+    is; under it the mirror's neck over bright content holds 14–16 px for 6 rows, then narrows
+    to the waist at row 11. The width never rises by more than a pixel, but it stops narrowing:
+    the line ends there, within 2.5 rows of the tip. Without that test it runs down the neck
+    to a tip 7 rows low. A flat width reached by a drop of 18 px (a band across the cap) is
+    no neck: there the fit goes on as before."""
+    widths = np.array([28, 26, 24, 19, 16, 15, 16, 16, 15, 14, 9, 7, 7, 10, 12, 13, 7, 0, 0],
+                      np.float64)
+    params = SilhouetteParams()
+    tip = _refine(widths, 11, 45.0, params)
+    assert tip is not None and 3.8 <= tip <= 6.3, tip
+    unflat = _refine(widths, 11, 45.0, replace(params, neck_flat_rows=0))
+    assert unflat is not None and unflat > 10.0, unflat
+    banded = np.array([90, 89, 87, 84, 82, 80, 79, 77, 72, 69, 41, 23, 23, 23, 23, 23, 21, 12,
+                       25, 31], np.float64)
+    assert _refine(banded, 17, 90.0, params) == \
+        _refine(banded, 17, 90.0, replace(params, neck_flat_rows=0))
+
+
 def test_a_mirror_mostly_hidden_by_bright_content_ends_the_waist_where_it_rises() -> None:
     """Under the tip the mirror shows for 5 rows only, a little wider than the junction (by
     about 0.12 of the finger's width: under the full rise), then a bright band hides it for 10

@@ -90,6 +90,8 @@ class SilhouetteParams:
     #                                 tip 12.3 mm high)
     neck_rows: int = 20             # a waist this near the border: the fit ends where the cap
     #                                 first stops narrowing (the neck of a faint mirror)
+    neck_flat_rows: int = 4         # ... or where its width is held within 1 px this many
+    neck_flat_drop: float = 0.12    # rows, reached narrowing by at most this share (0: no test)
     mirror_skip_px: int = 2         # rows under the tip skipped (the tip's own edge)
     mirror_rows_per_width: float = 0.25
     mirror_min_rows: int = 4
@@ -922,12 +924,14 @@ def _refine(counts: np.ndarray, waist: int, full: float,
         # the tip, lowest where the mirror widens (desktop chat-1, 8–10 rows low): the line is
         # fitted over the cap only, down to where it first stops narrowing: where the width
         # rises over the lowest so far by more than 1 px of noise (a neck widening by a px a
-        # row passed a test against the row before: desktop seed 4's frame 112, 19 mm low).
+        # row passed a test against the row before: desktop seed 4's frame 112, 19 mm low),
+        # or holds its width (`_flat_from`).
         below = np.flatnonzero(w < params.waist_ratio * full)
         if below.size:
             k = int(below[0])
             low = float(w[k])
-            while k + 1 < w.size and w[k + 1] <= low + 1.0:
+            while k + 1 < w.size and w[k + 1] <= low + 1.0 and not _flat_from(w, k, full,
+                                                                               params):
                 k += 1
                 low = min(low, float(w[k]))
             end = start + k
@@ -954,6 +958,27 @@ def _refine(counts: np.ndarray, waist: int, full: float,
     if tip is not None and end - params.refine_up_px <= tip <= waist + 2.0:
         return tip
     return None
+
+
+def _flat_from(w: np.ndarray, k: int, full: float, params: SilhouetteParams) -> bool:
+    """Whether the width stops narrowing at row `k` of `w`: the cap came into it gradually
+    (narrowing by 1 px up to `neck_flat_drop` of the full width in its last row), and the
+    next `neck_flat_rows` rows stay within 1 px of it, still `fit_lo` of the width or more.
+
+    A round cap narrows faster towards its end; a width held that long is the mirror's neck
+    (desktop seed 2's frame 126: a tip 4 rows under the border, then a neck of 15–16 px over
+    bright content for 6 rows, narrowing again to the waist; fitted over the neck the tip was
+    7 rows, 17.4 mm, low, now 2 rows). Reached abruptly, the flat width is a band of content
+    across the cap (laptop chat-1's frame 731 on every seed, 17–27 px drops: ending the fit
+    there put it 5–6 rows higher, 15.6 mm off on seed 3). Measured on seeds 0–5 and the tilts:
+    three tips move, each nearer (17.4 → 5.1, 7.5 → 2.6, 9.4 → 1.5 mm); 3 rows moved nine,
+    one of them to 13.5 mm; 5 rows only one."""
+    rows = params.neck_flat_rows
+    if rows <= 0 or k < 1 or k + 1 + rows > w.size or w[k] < params.fit_lo * full:
+        return False
+    drop = float(w[k - 1] - w[k])
+    return 1.0 < drop <= params.neck_flat_drop * full and \
+        bool(np.all(np.abs(w[k + 1: k + 1 + rows] - w[k]) <= 1.0))
 
 
 def _line_zero(rows: np.ndarray, w: np.ndarray) -> float | None:
