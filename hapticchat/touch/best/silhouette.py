@@ -407,10 +407,11 @@ def _under_hidden_band(seen: _Changes, on: np.ndarray, clean: np.ndarray,
     rows under the waist is fill, the narrowest row within `band_reach_rows` under the fill's
     end, before the width rises by `soft_rise_ratio`, is the tip when the finger looks nearer
     a touching one's width there and it lies within `band_shift_ratio` of the finger's width
-    of the tip's column. Without the width test 16 other touches went wrong on seeds 0–5
-    (desktop chat-3, and chat-1's point at (100, 530), where the band lies across the contact
-    point, its lower edge hidden by the mirror); without the column test 2 (that point again:
-    the fill was a bar 30 px beside the tip); with both, these two frames alone change."""
+    of the tip's column. Without the `band_tip_ratio` test 16 other touches went wrong on
+    seeds 0–5 (desktop chat-3, and chat-1's point at (100, 530), where the band lies across
+    the contact point, its lower edge hidden by the mirror), without the nearness test too
+    42; without the column test 2 (that point again: the fill was a bar 30 px beside the
+    tip); with all three, these two frames alone change."""
     waist, tip = found
     if width_ratio is None or _ratio(tip, start_row, width_ratio) <= params.band_tip_ratio:
         return found
@@ -962,11 +963,12 @@ def _refine(counts: np.ndarray, waist: int, full: float,
 
 def _flat_from(w: np.ndarray, k: int, full: float, params: SilhouetteParams) -> bool:
     """Whether the width stops narrowing at row `k` of `w`: the cap came into it gradually
-    (narrowing by 1 px up to `neck_flat_drop` of the full width in its last row), and the
-    next `neck_flat_rows` rows stay within 1 px of it, still `fit_lo` of the width or more.
+    (narrowing by more than 1 px, at most `neck_flat_drop` of the full width, in its last
+    row), and the next `neck_flat_rows` rows stay within 1 px of it, still `fit_lo` of the
+    width or more.
 
     A round cap narrows faster towards its end; a width held that long is the mirror's neck
-    (desktop seed 2's frame 126: a tip 4 rows under the border, then a neck of 15–16 px over
+    (desktop seed 2's frame 126: a tip 4 rows under the border, then a neck of 14–16 px over
     bright content for 6 rows, narrowing again to the waist; fitted over the neck the tip was
     7 rows, 17.4 mm, low, now 2 rows). Reached abruptly, the flat width is a band of content
     across the cap (laptop chat-1's frame 731 on every seed, 17–27 px drops: ending the fit
