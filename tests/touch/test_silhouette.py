@@ -322,14 +322,15 @@ def test_a_tip_just_under_the_border_whose_mirror_returns_close_below_is_a_touch
 def test_a_tip_whose_cap_begins_above_the_border_is_found_on_the_whole_width() -> None:
     """The cap ends 6 rows under the border, so the first rows under it are already narrower
     than the finger: the finger's width is taken from its crossing, and the tip is found where
-    it is. Measured from the narrowed rows alone, the finger seems to end nowhere."""
+    it is. Measured from the narrowed rows alone (and without the hourglass test, which finds
+    the cap meeting its mirror even then), the finger seems to end nowhere."""
     screen = flat_screen((40, 40, 40))
     tip_row = START + 6
     image = scene(screen, tip_row)
     found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
     assert found is not None and abs(found.tip_v_px - (tip_row + 0.5)) <= 1.5, found
     assert silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
-                          SilhouetteParams(cross_full_ratio=0.0)) is None
+                          SilhouetteParams(cross_full_ratio=0.0, hourglass_ratio=0.4)) is None
 
 
 def test_a_long_neck_under_a_tip_near_the_border_does_not_carry_it_down() -> None:
@@ -653,6 +654,32 @@ def drawn_first_waist(change: np.ndarray, params: SilhouetteParams,
     return on, changes_of(change), found
 
 
+def test_a_cap_meeting_its_mirror_wide_is_a_waist() -> None:
+    """Changes drawn directly, row by row: a finger 60 px wide whose round cap (radius 30)
+    meets its mirror 24 px wide at rows 87–88 (0.43 of the finger, over 3 rows, above
+    `waist_ratio`); the mirror widens back to the finger's width and fades out in a round end
+    at row 180 (bright content hiding it). The junction, an hourglass with the full width on
+    both sides, is the waist and the tip; without it the mirror's end is taken, 90 rows low."""
+    widths = np.full(200, 60.0)
+    cap = np.arange(60, 88)
+    widths[cap] = 2.0 * np.sqrt(30.0 ** 2 - (cap - 60.0) ** 2)
+    widths[87] = 24.0
+    widths[88: 88 + 28] = widths[87: 59: -1]
+    end = np.arange(150, 181)
+    widths[end] = 2.0 * np.sqrt(np.maximum(30.0 ** 2 - (end - 150.0) ** 2, 0.0))
+    widths[181:] = 0.0
+    change = np.zeros((200, 80), np.float32)
+    for row, width in enumerate(widths.tolist()):
+        left = round(39.5 - width / 2.0)
+        change[row, left: left + round(width)] = 50.0 if row < 88 else 40.0
+    params = SilhouetteParams()
+    _, _, found = drawn_first_waist(change, params, touching_60px)
+    assert found is not None and abs(found[1].v - 88.0) <= 2.0, found
+    _, _, narrow_only = drawn_first_waist(change, replace(params, hourglass_ratio=0.4),
+                                          touching_60px)
+    assert narrow_only is not None and narrow_only[1].v > 170, narrow_only
+
+
 def test_a_faint_cap_with_a_line_above_an_unfitted_waist_is_the_tip() -> None:
     """Changes drawn directly: a finger 60 px wide changing the view strongly down to row 80,
     its round cap (ending at row 110) only faintly, then a patch of prediction error under it
@@ -728,8 +755,9 @@ def test_a_faint_cap_meeting_its_mirror_wider_than_the_silhouette_waist_is_follo
     again, from row 108, where the cap is 26 px wide (0.44 of the finger). The silhouette's
     own waist is where the strong change stops, 20 rows above the tip. The faint silhouette
     meets the mirror at its narrowest, its cap's end, above `waist_ratio` (0.4) but under
-    `faint_waist_ratio` (0.5) of the width: that is the tip. Looked for under 0.4, the faint
-    silhouette has no waist, and the tip stays where the strong change stops."""
+    `faint_waist_ratio` (0.5) of the width: that is the tip. Looked for under 0.4 (and not as
+    an hourglass, which a cap meeting its mirror this wide also is), the faint silhouette has
+    no waist, and the tip stays where the strong change stops."""
     change = drawn_finger_change(cap_level=10.0)  # over the faint level, under the change level
     change[80:87][change[80:87] > 0] = 50.0
     change[108:] = 0.0
@@ -744,7 +772,8 @@ def test_a_faint_cap_meeting_its_mirror_wider_than_the_silhouette_waist_is_follo
     found = (88, _Tip(39.5, 87.0, 60.0, False))
     _, tip = _faint_waist(seen, on, found, 60.0, 0, 0, params, None)
     assert abs(tip.v - 108.0) <= 1.5, tip
-    narrow = replace(params, faint_waist_ratio=params.waist_ratio)
+    narrow = replace(params, faint_waist_ratio=params.waist_ratio,
+                     hourglass_ratio=params.waist_ratio)
     assert _faint_waist(seen, on, found, 60.0, 0, 0, narrow, None) == found
 
 

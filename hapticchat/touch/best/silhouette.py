@@ -77,7 +77,10 @@ class SilhouetteParams:
     top_rows: int = 8               # rows under the border giving the finger's full width
     min_rows: int = 3               # a finger on the screen is this many rows tall under it
     cross_ratio: float = 0.6        # or this wide a share of its border crossing
-    waist_ratio: float = 0.4        # the cap has begun where the width is below this share
+    waist_ratio: float = 0.4        # the cap has begun where the width is below this share,
+    hourglass_ratio: float = 0.45   # or lowest under this share with the width back to
+    hourglass_back: float = 0.9     # this share of it within this many rows above and
+    hourglass_rows: int = 25        # below (a cap meeting its mirror wide)
     rise_ratio: float = 0.15        # the mirror has begun where the width rises by this share,
     soft_rise_ratio: float = 0.06   # or by this share when the cap above gives a w² line
     fit_lo: float = 0.15            # w² is fitted where w/width lies within [fit_lo, fit_hi]
@@ -829,9 +832,10 @@ def _waists(smooth: np.ndarray, full: float,
     a finger over busy content: the row where the width is lowest before it comes first,
     marked soft (the caller takes it only when its cap gives a w² line), then the row before
     the full rise."""
+    narrow = (smooth < params.waist_ratio * full) | _hourglass(smooth, full, params)
     row = 0
     while True:
-        below = np.flatnonzero(smooth[row:] < params.waist_ratio * full)
+        below = np.flatnonzero(narrow[row:])
         if below.size == 0:
             return
         first = row + int(below[0])
@@ -860,6 +864,27 @@ def _waists(smooth: np.ndarray, full: float,
         if back.size == 0:
             return
         row = end + 1 + int(back[0])
+
+
+def _hourglass(smooth: np.ndarray, full: float, params: SilhouetteParams) -> np.ndarray:
+    """Rows where the width is lowest within 3 rows, under `hourglass_ratio` of the full
+    width but not `waist_ratio`, and the width is back to `hourglass_back` of it within
+    `hourglass_rows` above and below: a cap meeting its mirror wide, a waist too.
+
+    Laptop seed 6's frame 658 (user 1 on chat-1): the cap meets its mirror 39 px wide, 0.43
+    of the finger's 91, over a band of content of about the finger's colour; with no waist
+    there the tip was taken where the mirror fades under bright content 107 rows lower, 75
+    mm off. Now within a row. Over seeds 0–6 and the tilts no other report moved, with 0.5
+    instead of 0.45 neither."""
+    found = np.zeros(smooth.shape, bool)
+    low, high = params.waist_ratio * full, params.hourglass_ratio * full
+    back, reach = params.hourglass_back * full, params.hourglass_rows
+    for row in np.flatnonzero((smooth >= low) & (smooth < high)):
+        if not 0 < row < smooth.size - 1 or smooth[row] > smooth[max(row - 3, 0): row + 4].min():
+            continue
+        above, below = smooth[max(row - reach, 0): row], smooth[row + 1: row + 1 + reach]
+        found[row] = above.max() >= back and below.max() >= back
+    return found
 
 
 def _before_rise(smooth: np.ndarray, first: int, floor: float,
