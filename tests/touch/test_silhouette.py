@@ -656,7 +656,7 @@ def drawn_first_waist(change: np.ndarray, params: SilhouetteParams,
 
 def test_a_cap_meeting_its_mirror_wide_is_a_waist() -> None:
     """Changes drawn directly, row by row: a finger 60 px wide whose round cap (radius 30)
-    meets its mirror 24 px wide at rows 87–88 (0.43 of the finger, over 3 rows, above
+    meets its mirror 24 px wide at rows 87–88 (0.43 of the finger in the 3-row mean, above
     `waist_ratio`); the mirror widens back to the finger's width and fades out in a round end
     at row 180 (bright content hiding it). The junction, an hourglass with the full width on
     both sides, is the waist and the tip; without it the mirror's end is taken, 90 rows low."""
