@@ -821,7 +821,8 @@ def _width_above(rows: np.ndarray, centre: float, full: float, bridge_px: int) -
 def _waists(smooth: np.ndarray, full: float,
             params: SilhouetteParams) -> Iterator[tuple[int, bool]]:
     """(row, soft), top down, where the silhouette narrows to a round cap's end: below
-    `waist_ratio` of the full width, lowest before it widens again (the mirror), and reached
+    `waist_ratio` of the full width (or at an hourglass, `_hourglass`), lowest before it
+    widens again (the mirror), and reached
     gradually (a band of content that happens to match the finger makes the width drop within
     a row or two, with the full width just above: that is not the cap, and the search goes on
     below it).
