@@ -416,12 +416,12 @@ def _under_hidden_band(seen: _Changes, on: np.ndarray, clean: np.ndarray,
     42; without the column test 2 (that point again: the fill was a bar 30 px beside the
     tip); with all three, these two frames alone change."""
     waist, tip = found
-    if width_ratio is None or _ratio(tip, start_row, width_ratio) <= params.band_tip_ratio:
+    if width_ratio is None or waist + 1 + params.band_rows > on.shape[0]:
         return found
-    n = on.shape[0]
+    ratio = _ratio(tip, start_row, width_ratio)
+    if ratio <= params.band_tip_ratio:
+        return found
     under = slice(waist + 1, waist + 1 + params.band_rows)
-    if waist + 1 + params.band_rows > n:
-        return found
     fill = _fill_hidden_bands(np.zeros_like(on), seen.region, seen.empty, params)
     fill &= seen.change < params.change_level
     shown = int(np.count_nonzero(on[under]))
@@ -446,9 +446,8 @@ def _under_hidden_band(seen: _Changes, on: np.ndarray, clean: np.ndarray,
         return found
     # Its width is the finger's above the cap, which these rows do not show.
     deeper = replace(deeper, v=deeper.v + top, width=tip.width)
-    ratio = _ratio(deeper, start_row, width_ratio)
-    if ratio > params.max_width_ratio or _off(ratio) >= _off(_ratio(tip, start_row,
-                                                                    width_ratio)):
+    deeper_ratio = _ratio(deeper, start_row, width_ratio)
+    if deeper_ratio > params.max_width_ratio or _off(deeper_ratio) >= _off(ratio):
         return found
     return row + top, deeper
 
@@ -822,10 +821,9 @@ def _waists(smooth: np.ndarray, full: float,
             params: SilhouetteParams) -> Iterator[tuple[int, bool]]:
     """(row, soft), top down, where the silhouette narrows to a round cap's end: below
     `waist_ratio` of the full width (or at an hourglass, `_hourglass`), lowest before it
-    widens again (the mirror), and reached
-    gradually (a band of content that happens to match the finger makes the width drop within
-    a row or two, with the full width just above: that is not the cap, and the search goes on
-    below it).
+    widens again (the mirror), and reached gradually (a band of content that happens to match
+    the finger makes the width drop within a row or two, with the full width just above: that
+    is not the cap, and the search goes on below it).
 
     The mirror has begun where the width rises by `rise_ratio` of the full width. A rise by
     `soft_rise_ratio` may be a mirror too, most of it hidden by bright content (desktop chat-1:
