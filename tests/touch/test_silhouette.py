@@ -291,6 +291,50 @@ def test_a_waist_a_little_too_wide_beats_one_far_too_narrow_below_it() -> None:
     assert hard is not None and abs(hard.tip_v_px - 260.5) <= 1.5, hard
 
 
+def test_changes_after_the_silhouette_has_ended_are_not_its_tip() -> None:
+    """The finger ends at row 120 with no mirror in view (the screen under it unchanged); from
+    row 200 the scene is that of a finger ending at 260: content the prediction misses. The
+    map says the finger at 120 looks far too wide for a touch, so the search goes on below
+    it; but the silhouette stopped for `end_rows` rows, so nothing below is taken: no tip.
+    With `end_rows` 0 the tip is taken at 260. Where the finger at 120 looks as wide as a
+    touching one, it is the tip either way."""
+    screen = flat_screen((40, 40, 40))
+    image = scene(screen, 120, mirror_share=0.0)
+    image[200:] = scene(screen, 260)[200:]
+
+    def too_wide_above(u: float, v: float, width_px: float) -> float:
+        return 3.0 if v < 200 else width_px / 60.0
+
+    assert silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
+                          too_wide_above) is None
+    endless = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                             SilhouetteParams(end_rows=0), too_wide_above)
+    assert endless is not None and abs(endless.tip_v_px - 260.5) <= 1.5, endless
+    for params in (SilhouetteParams(), SilhouetteParams(end_rows=0)):
+        found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, params,
+                               touching_60px)
+        assert found is not None and abs(found.tip_v_px - 120.5) <= 1.5, (params, found)
+
+
+def test_a_band_edge_shown_at_the_region_end_is_not_hidden() -> None:
+    """A band of other content (rows 100–119) behind the finger, which covers its top edge
+    and ends at row 110, showing the band's lower edge. Rows taken down to 119 or down to 199
+    give the same silhouette in their common rows: the band's lower edge, at the end of the
+    shorter region, is not taken as hidden (the frame's rows end there, the prediction's do
+    not), so the band under the finger's end is not filled."""
+    screen = flat_screen((40, 40, 40))
+    screen[100:120] = (200, 60, 60)
+    image = screen.copy()
+    image[:111, LEFT: RIGHT + 1] = SKIN
+    params = SilhouetteParams()
+    short, _ = _silhouette(_Changes.of(image, exact(screen), START, 120, LEFT, RIGHT + 1,
+                                       params.shift_px), params)
+    long, _ = _silhouette(_Changes.of(image, exact(screen), START, 200, LEFT, RIGHT + 1,
+                                      params.shift_px), params)
+    assert not long[112 - START: 120 - START].any()     # the finger's last row blurs into 111
+    assert np.array_equal(short, long[: short.shape[0]])
+
+
 def near_border_scene(screen: np.ndarray, tip_row: int, mirror_top: int) -> np.ndarray:
     """A finger whose cap ends at `tip_row`, a few rows under the border row START, and the
     mirror image of its body (not of its dim cap) from `mirror_top` down."""
@@ -868,6 +912,30 @@ def test_a_cap_hidden_in_a_band_is_found_under_the_band_it_covers() -> None:
     assert found is not None and found[1].v < 100 and under == found
     found, under = tips(cap_hidden_in_a_band(shift_px=20), too_wide_high)
     assert found is not None and found[1].v < 100 and under == found
+
+
+def test_a_waist_in_the_last_rows_of_a_hidden_band_is_looked_for_under_it() -> None:
+    """On `cap_hidden_in_a_band`, a waist taken in the band's last fill rows (row 102, its
+    change nil, the finger's width there the fill's), the cap's end showing under it: the
+    rows down to the waist are fill, so the cap's end under the band is the tip. Where the
+    frame shows the band's edges (no fill) it stays at that waist."""
+    params = SilhouetteParams()
+
+    def too_wide_high(u: float, v: float, width: float) -> float:
+        return 1.5 if v < 103 else 1.2
+
+    def under_band(seen: _Changes) -> tuple[int, _Tip]:
+        on, clean = _silhouette(seen, params)
+        tip = _Tip(39.5, 102.5, 60.0, False)
+        return _under_hidden_band(seen, on, clean, (102, tip), 60.0, 0, 0, params,
+                                  too_wide_high)
+
+    waist, tip = under_band(cap_hidden_in_a_band())
+    assert abs(tip.v - 110.5) <= 1.5 and abs(tip.u - 39.5) <= 1.5 and tip.width == 60.0, tip
+    assert waist > 103, waist
+    edges_shown = cap_hidden_in_a_band()
+    edges_shown.region[:] = edges_shown.empty[2:-2]
+    assert under_band(edges_shown) == (102, _Tip(39.5, 102.5, 60.0, False))
 
 
 def test_the_first_rows_taken_where_a_touch_would_end_do_not_change_the_tip() -> None:

@@ -124,6 +124,7 @@ class SilhouetteParams:
     band_reach_rows: int = 12       # row this near under the fill, if that is nearer a
     band_shift_ratio: float = 0.2   # touching one's width and this near the tip's column
     #                                 (a share of the finger's width; 0 ratio: not looked for)
+    end_rows: int = 30              # the silhouette ends at this many empty rows (0: never)
     side_rows: int = 8              # a piece of change beside the finger, begun this far
     side_ratio: float = 0.1         # above its end and narrower than this share of it, is no
     #                                 mirror (0 rows: none dropped)
@@ -190,6 +191,13 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
         # A tip just under the border has its cap above it: the first rows under the border
         # are narrower than the finger, whose width the crossing gives.
         full = max(full, params.cross_full_ratio * (hi - lo))
+        # A silhouette that stops for `end_rows` rows has ended: changes further down are
+        # content the prediction misses, not the finger (laptop seed 6's frame 1241: a dark
+        # finger's cap fades out over a light band, the teeth 63 rows under it were taken for
+        # its tip, 27 mm low; with 20 or 30 rows it is a failure, one other tip 2.5 mm higher).
+        ended = _silhouette_end(counts, params.end_rows)
+        if ended is not None:
+            on[ended:], clean[ended:], counts[ended:] = False, False, 0.0
         found = _first_waist(on, counts, clean, full, lo, start_row, params, width_ratio)
         if found is not None and params.faint_level < params.change_level:
             first_waist = found
@@ -201,7 +209,7 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
             if params.band_tip_ratio > 0:
                 found = _under_hidden_band(seen, on, clean, found, full, lo, start_row,
                                            params, width_ratio)
-        complete = start_row + rows >= height
+        complete = start_row + rows >= height or ended is not None
         if complete or (found is not None and found[0] + params.chunk_margin < rows):
             break
         rows = min(2 * rows, height - start_row)
@@ -407,28 +415,39 @@ def _under_hidden_band(seen: _Changes, on: np.ndarray, clean: np.ndarray,
     show again over the content there, narrowing to where the mirror begins. Where the
     finger at the waist looks more than `band_tip_ratio` touching fingers wide (a tip that
     high would be narrower) and at least `band_share` of the silhouette in the `band_rows`
-    rows under the waist is fill, the narrowest row within `band_reach_rows` under the fill's
-    end, before the width rises by `soft_rise_ratio`, is the tip when the finger looks nearer
-    a touching one's width there and it lies within `band_shift_ratio` of the finger's width
-    of the tip's column. Without the `band_tip_ratio` test 16 other touches went wrong on
-    seeds 0–5 (desktop chat-3, and chat-1's point at (100, 530), where the band lies across
-    the contact point, its lower edge hidden by the mirror), without the nearness test too
-    42; without the column test 2 (that point again: the fill was a bar 30 px beside the
-    tip); with all three, these two frames alone change."""
+    rows under the waist is fill, or in those down to it (the waist in the band's last rows,
+    the cap's end showing under it: seed 7's frame 752, the same point, 17.2 mm high), the
+    narrowest row within `band_reach_rows` under the fill's end, before the width rises by
+    `soft_rise_ratio`, is the tip when the finger looks nearer a touching one's width there
+    and it lies within `band_shift_ratio` of the finger's width of the tip's column. Without
+    the `band_tip_ratio` test 16 other touches went wrong on seeds 0–5 (desktop chat-3, and
+    chat-1's point at (100, 530), where the band lies across the contact point, its lower
+    edge hidden by the mirror), without the nearness test too 42; without the column test 2
+    (that point again: the fill was a bar 30 px beside the tip); with all three, these three
+    frames alone change on seeds 0–7."""
     waist, tip = found
     if width_ratio is None or waist + 1 + params.band_rows > on.shape[0]:
         return found
     ratio = _ratio(tip, start_row, width_ratio)
     if ratio <= params.band_tip_ratio:
         return found
+    above = slice(max(waist + 1 - params.band_rows, 0), waist + 1)
     under = slice(waist + 1, waist + 1 + params.band_rows)
     fill = _fill_hidden_bands(np.zeros_like(on), seen.region, seen.empty, params)
     fill &= seen.change < params.change_level
-    shown = int(np.count_nonzero(on[under]))
-    if shown == 0 or np.count_nonzero(fill[under]) < params.band_share * shown:
+
+    def filled(rows: slice) -> bool:
+        shown = int(np.count_nonzero(on[rows]))
+        return shown > 0 and int(np.count_nonzero(fill[rows])) >= params.band_share * shown
+
+    if filled(under):
+        cols = np.flatnonzero(fill[under].any(axis=0))
+        band_end = int(np.median(_run_ends(fill[waist + 1:, cols]))) + waist + 1
+    elif filled(above):
+        cols = np.flatnonzero(fill[above].any(axis=0))
+        band_end = int(np.median(_run_ends(fill[above.start:, cols]))) + above.start
+    else:
         return found
-    cols = np.flatnonzero(fill[under].any(axis=0))
-    band_end = int(np.median(_run_ends(fill[waist + 1:, cols]))) + waist + 1
     top = band_end + 1
     # The widths from the fill's end on (its last row's real width, not a zero, in the mean).
     smooth = _smooth_widths(clean[band_end:])[1:]
@@ -450,6 +469,15 @@ def _under_hidden_band(seen: _Changes, on: np.ndarray, clean: np.ndarray,
     if deeper_ratio > params.max_width_ratio or _off(deeper_ratio) >= _off(ratio):
         return found
     return row + top, deeper
+
+
+def _silhouette_end(counts: np.ndarray, end_rows: int) -> int | None:
+    """The first row of the first run of `end_rows` empty rows under the top one, or None."""
+    if end_rows <= 0 or counts.size <= end_rows:
+        return None
+    empty = np.concatenate([[0], np.cumsum(counts[1:] == 0)])
+    runs = np.flatnonzero(empty[end_rows:] - empty[:-end_rows] == end_rows)
+    return None if runs.size == 0 else int(runs[0]) + 1
 
 
 def _run_ends(mask: np.ndarray) -> np.ndarray:
@@ -772,6 +800,10 @@ def _fill_hidden_bands(on: np.ndarray, region: np.ndarray, empty: np.ndarray,
     seen = np.concatenate([picked[:1], picked, picked[-1:]])
     step_seen = cv2.dilate(_vertical_step(seen), np.ones((2 * s + 1, 1), np.uint8))
     hidden = edges[:, cols] & (step_seen <= params.edge_keep * step_pred[:, cols])
+    # The frame's rows end with the region (its last row repeated), the prediction's do not:
+    # in the last `shift_px` + 1 rows every content edge would look hidden, and a band be
+    # filled down to the region's end, which depends on how many rows were taken.
+    hidden[max(n - s - 1, 0):] = False
     keep = np.count_nonzero(hidden, axis=0) >= 2
     if not keep.any():
         return on
