@@ -89,16 +89,26 @@ async def test_refusals_come_back_as_nak_and_change_nothing(driver: JacketDriver
 
 
 async def test_concurrent_callers_are_serialised_one_command_in_flight(
-        driver: JacketDriver) -> None:
-    # long leases: a queued PLAY is sent with its wait taken off its lease
-    results = await asyncio.gather(*(driver.play([MotorIntensity(i % 4, 10 + i)], 2000)
-                                     for i in range(40)))
-    assert all(r.ok for r in results)
+        jacket_target: JacketTarget) -> None:
+    # What is tested is the order, not the link's timing. A CI run once had one of the 40 not
+    # acknowledged (on the pty; 45 runs here, idle and with both cores busy, did not repeat
+    # it): with leases of 2 s and no STOP, the only outcome timing can give is NO_ACK, every
+    # try unanswered within the 20 ms default. So this driver waits longer for each ACK.
+    emulator = jacket_target.emulator if jacket_target.url == "emulator" else None
+    driver = await JacketDriver.open(jacket_target.url, JacketSettings(ack_timeout_ms=250),
+                                     emulator=emulator)
+    try:
+        # long leases: a queued PLAY is sent with its wait taken off its lease
+        results = await asyncio.gather(*(driver.play([MotorIntensity(i % 4, 10 + i)], 2000)
+                                         for i in range(40)))
+        await driver.stop()
+    finally:
+        await driver.close()
+    assert all(r.ok for r in results), [r for r in results if not r.ok]
     seqs = [r.seq for r in results]
     assert all(s is not None for s in seqs)
     # Each command got the next seq: none was sent before its predecessor was answered.
     assert [(b - a) % 256 for a, b in itertools.pairwise(seqs)] == [1] * 39
-    await driver.stop()
 
 
 async def test_hold_renews_the_lease_until_release(driver: JacketDriver,
