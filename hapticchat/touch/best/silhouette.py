@@ -440,14 +440,11 @@ def _under_hidden_band(seen: _Changes, on: np.ndarray, clean: np.ndarray,
         shown = int(np.count_nonzero(on[rows]))
         return shown > 0 and int(np.count_nonzero(fill[rows])) >= params.band_share * shown
 
-    if filled(under):
-        cols = np.flatnonzero(fill[under].any(axis=0))
-        band_end = int(np.median(_run_ends(fill[waist + 1:, cols]))) + waist + 1
-    elif filled(above):
-        cols = np.flatnonzero(fill[above].any(axis=0))
-        band_end = int(np.median(_run_ends(fill[above.start:, cols]))) + above.start
-    else:
+    rows = under if filled(under) else above if filled(above) else None
+    if rows is None:
         return found
+    cols = np.flatnonzero(fill[rows].any(axis=0))
+    band_end = int(np.median(_run_ends(fill[rows.start:, cols]))) + rows.start
     top = band_end + 1
     # The widths from the fill's end on (its last row's real width, not a zero, in the mean).
     smooth = _smooth_widths(clean[band_end:])[1:]
