@@ -19,10 +19,15 @@ from hapticchat.jacket import JacketDriver, Outcome
 from hapticchat.settings import JacketSettings
 
 
+async def open_driver(target: JacketTarget,
+                      settings: JacketSettings | None = None) -> JacketDriver:
+    emulator = target.emulator if target.url == "emulator" else None
+    return await JacketDriver.open(target.url, settings or JacketSettings(), emulator=emulator)
+
+
 @pytest.fixture
 async def driver(jacket_target: JacketTarget) -> AsyncIterator[JacketDriver]:
-    emulator = jacket_target.emulator if jacket_target.url == "emulator" else None
-    drv = await JacketDriver.open(jacket_target.url, JacketSettings(), emulator=emulator)
+    drv = await open_driver(jacket_target)
     yield drv
     await drv.close()
 
@@ -94,9 +99,7 @@ async def test_concurrent_callers_are_serialised_one_command_in_flight(
     # acknowledged (on the pty; 45 runs here, idle and with both cores busy, did not repeat
     # it): with leases of 2 s and no STOP, the only outcome timing can give is NO_ACK, every
     # try unanswered within the 20 ms default. So this driver waits longer for each ACK.
-    emulator = jacket_target.emulator if jacket_target.url == "emulator" else None
-    driver = await JacketDriver.open(jacket_target.url, JacketSettings(ack_timeout_ms=250),
-                                     emulator=emulator)
+    driver = await open_driver(jacket_target, JacketSettings(ack_timeout_ms=250))
     try:
         # long leases: a queued PLAY is sent with its wait taken off its lease
         results = await asyncio.gather(*(driver.play([MotorIntensity(i % 4, 10 + i)], 2000)
