@@ -102,6 +102,20 @@ def test_the_screen_model_predicts_the_empty_screen_of_a_photo(
         assert float(error.mean()) <= 0.2 * float(unmodelled.mean()), name
 
 
+def test_the_black_light_is_the_prediction_of_a_black_screen(
+        straight: tuple[Renderer, BestTracker]) -> None:
+    # What every prediction adds to the content's own light: encoded, a black screen's view;
+    # none above the rows the model covers.
+    model = straight[1].calibration.silhouette.model  # type: ignore[union-attr]
+    height, width = model.level.shape[0] + model.row0, model.level.shape[1]
+    light = model.black_light(model.row0 - 5, height, 0, width)
+    assert not light[:5].any()
+    encoded = 255.0 * np.clip(light[5:], 1e-6, 1.0) ** (1.0 / 2.2)
+    predicted = model.expect(flat((0, 0, 0)))(model.row0, height, 0, width)
+    assert float(np.abs(encoded - predicted).max()) <= 0.01
+    assert float(light[5:].max()) > 0.0
+
+
 @pytest.mark.parametrize("name", ["chat-1", "chat-3", "chat-4"])
 def test_touches_on_photos_within_3mm_when_the_screen_is_known(
         straight: tuple[Renderer, BestTracker], name: str) -> None:

@@ -953,3 +953,70 @@ def test_the_first_rows_taken_where_a_touch_would_end_do_not_change_the_tip() ->
             guided = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
                                     SilhouetteParams(), touch_row=touch_row)
             assert guided == fixed, (tip_row, touch_row, guided, fixed)
+
+
+def black_light(level: int):  # type: ignore[no-untyped-def]
+    """A black screen of `level` (0–255) everywhere, as linear light."""
+    light = np.float32((level / 255.0) ** 2.2)
+    return lambda v0, v1, u0, u1: np.full((v1 - v0, u1 - u0, 3), light, np.float32)
+
+
+def cap_over_a_sloping_band() -> tuple[np.ndarray, np.ndarray]:
+    """(screen, image): a finger ending at row 140 in front of a band of nearly its colour
+    (mean change 7 levels, under the faint level) whose top edge slopes from row 100 at the
+    finger's left edge to row 135 at its right: the cap's left part is lost, and its visible
+    right part narrows to a rim's end at row 126."""
+    screen = flat_screen((40, 40, 40))
+    band = (SKIN[0] + 16, SKIN[1] + 4, SKIN[2] + 2)
+    for u in range(WIDTH):
+        screen[int(100 + 0.6 * (u - LEFT)): 160, u] = band
+    return screen, scene(screen, 140)
+
+
+def test_a_cap_darker_than_the_content_alone_ends_where_that_ends() -> None:
+    """The cap over the band is no change the silhouette sees, and its tip was taken 14 rows
+    high at the rim's end. But the finger is darker in blue than the band's own light (the
+    prediction without the black screen's, 20 levels): no mirror can do that, so the piece
+    is the cap, and it ends at row 140 as wide as a touching finger."""
+    screen, image = cap_over_a_sloping_band()
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
+                           touching_60px, black=black_light(20))
+    assert found is not None, found
+    assert abs(found.tip_v_px - 140.5) <= 1.5 and abs(found.tip_u_px - CENTRE) <= 1.5, found
+    assert found.mirror_contrast is not None and found.mirror_contrast > 2.0, found
+    for params, black in ((SilhouetteParams(covered_level=0), black_light(20)),
+                          (SilhouetteParams(), None)):
+        high = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, params,
+                              touching_60px, black=black)
+        assert high is not None and high.tip_v_px < 130.0, high
+
+
+def test_a_darker_piece_that_cannot_be_the_cap_leaves_the_tip() -> None:
+    """The same scene with a black screen of 60 levels: the finger is no darker than the
+    band's own light, nothing is known to cover it. With the black of 20 but touching
+    fingers 100 px wide there, the piece's end is too narrow for a touching finger. With the
+    piece cut to a line 3 px wide (the rest of the band matching the finger), it is no cap.
+    The tip stays at the rim's end each time."""
+    screen, image = cap_over_a_sloping_band()
+    high = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
+                          touching_60px)
+    assert high is not None and high.tip_v_px < 130.0, high
+
+    def touching_100px(u: float, v: float, width: float) -> float:
+        return width / 100.0
+
+    line = screen.copy()
+    cap = (finger_mask(140) > 0) & (screen != 40).any(axis=2)
+    keep = np.zeros_like(cap)
+    keep[:, int(CENTRE) - 1: int(CENTRE) + 2] = True
+    line[cap & ~keep] = SKIN
+    line_image = scene(line, 140)
+    for shown, frame, ratio, black in ((screen, image, touching_60px, black_light(60)),
+                                       (screen, image, touching_100px, black_light(20)),
+                                       (line, line_image, touching_60px, black_light(20))):
+        found = silhouette_tip(frame, exact(shown), LEFT, RIGHT, START, SilhouetteParams(),
+                               ratio, black=black)
+        plain = silhouette_tip(frame, exact(shown), LEFT, RIGHT, START, SilhouetteParams(),
+                               ratio)
+        assert found == plain, (found, plain)
+        assert found is None or found.tip_v_px < 135.0, found

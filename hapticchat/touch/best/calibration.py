@@ -24,6 +24,7 @@ from hapticchat.errors import CalibrationError
 from hapticchat.settings import ScreenSettings
 from hapticchat.touch.best.finger import BestFinger, FingerParams, border_segments, follow_finger
 from hapticchat.touch.best.screen_model import (
+    BlackFn,
     ContentPyramid,
     ExpectFn,
     ScreenModel,
@@ -115,9 +116,11 @@ def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndar
                    predict_v: Callable[[float, float], float] | None = None,
                    expect: ExpectFn | None = None,
                    silhouette: SilhouetteParams | None = None,
-                   width_ratio: WidthRatio | None = None) -> list[BestFinger]:
+                   width_ratio: WidthRatio | None = None,
+                   black: BlackFn | None = None) -> list[BestFinger]:
     """Up to two fingers crossing the border of `image` (BGR): by colour, or by silhouette
-    when `expect` (the screen model's view of the empty screen) is given."""
+    when `expect` (the screen model's view of the empty screen) is given; `black` is the
+    black screen's light that `expect` includes (`silhouette_tip`)."""
     silhouette = silhouette or SilhouetteParams()
     width = image.shape[1]
     rows = band_rows.shape[0]
@@ -134,7 +137,7 @@ def locate_fingers(image: np.ndarray, band_rows: np.ndarray, empty_band: np.ndar
             touch_row = None if predict_v is None else predict_v(
                 (left + right) / 2.0, float(right - left + 1))
             tip = silhouette_tip(image, expect, left, right, start, silhouette, width_ratio,
-                                 touch_row)
+                                 touch_row, black)
             finger = None if tip is None else BestFinger(
                 float(left), float(right), tip.tip_u_px, tip.tip_v_px, tip.width_px, tip.rows,
                 tip.tip_v_px, width_px=tip.width_px, mirror_contrast=tip.mirror_contrast)

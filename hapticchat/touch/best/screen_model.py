@@ -24,10 +24,12 @@ import numpy as np
 from hapticchat.errors import CalibrationError
 from hapticchat.settings import ScreenSettings
 
-__all__ = ["ContentPyramid", "ExpectFn", "ScreenModel", "fit_screen_model"]
+__all__ = ["BlackFn", "ContentPyramid", "ExpectFn", "ScreenModel", "fit_screen_model"]
 
 # (v0, v1, u0, u1) -> the expected camera view of the empty screen there (BGR float32).
 ExpectFn = Callable[[int, int, int, int], np.ndarray]
+# (v0, v1, u0, u1) -> the black screen's light there (BGR float32, linear 0–1).
+BlackFn = Callable[[int, int, int, int], np.ndarray]
 
 GAMMA = 2.2
 MIP_LEVELS = 7
@@ -58,6 +60,16 @@ class ScreenModel:
             return self.predict(content, v0, v1, u0, u1)
 
         return expect
+
+    def black_light(self, v0: int, v1: int, u0: int, u1: int) -> np.ndarray:
+        """The black screen's light (BGR float32, linear 0–1) in rows v0:v1, columns u0:u1:
+        the panel's glow and the room's reflection in the glass, which every prediction adds
+        to the content's light (rows above the model: none)."""
+        out = np.zeros((v1 - v0, u1 - u0, 3), np.float32)
+        r0, r1 = max(v0, self.row0) - self.row0, max(v1, self.row0) - self.row0
+        if r1 > r0 and u1 > u0:
+            out[v1 - v0 - (r1 - r0):] = cv2.merge([plane[r0:r1, u0:u1] for plane in self.black])
+        return out
 
     def predict(self, content: ContentPyramid, v0: int, v1: int, u0: int,
                 u1: int) -> np.ndarray:

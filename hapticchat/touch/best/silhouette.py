@@ -22,7 +22,10 @@ cap above it: the finger is then as wide as its border crossing, and when only t
 show under the border, the mirror's return close below tells a touch from a finger hovering beyond
 the screen's edge.
 A dark cap's underside changes the view less than the finger's sides: fainter changes joined
-to the silhouette continue it down to a waist below, when they still make a cap there.
+to the silhouette continue it down to a waist below, when they still make a cap there. A cap
+over content of its colour may still be darker than that content's own light (the prediction
+without the black screen's, which holds the room's reflection): no mirror darkens the screen so
+far, so such pixels ending in a cap under the tip found are the cap (`_covered_end`).
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from dataclasses import dataclass, replace
 import cv2
 import numpy as np
 
-from hapticchat.touch.best.screen_model import ExpectFn
+from hapticchat.touch.best.screen_model import GAMMA, BlackFn, ExpectFn
 
 __all__ = ["SilhouetteParams", "SilhouetteTip", "WidthRatio", "change_map", "silhouette_tip"]
 
@@ -125,6 +128,13 @@ class SilhouetteParams:
     band_shift_ratio: float = 0.2   # touching one's width and this near the tip's column
     #                                 (a share of the finger's width; 0 ratio: not looked for)
     end_rows: int = 30              # the silhouette ends at this many empty rows (0: never)
+    covered_level: float = 6.0      # pixels darker than the content alone by this much (0–255)
+    covered_min_rows: int = 4       # (0: no test), run on at least this many rows under the
+    covered_rows: int = 70          # tip (looked at over this many), joined to the silhouette
+    covered_above: int = 30         # this far above it, end a cap there when they are at
+    covered_share: float = 0.5      # least this share of the finger's width, and it looks
+    covered_ratio_lo: float = 0.75  # this many touching fingers wide at their end, at least
+    covered_ratio_hi: float = 1.35  # and at most
     side_rows: int = 8              # a piece of change beside the finger, begun this far
     side_ratio: float = 0.1         # above its end and narrower than this share of it, is no
     #                                 mirror (0 rows: none dropped)
@@ -155,13 +165,17 @@ class SilhouetteTip:
 def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
                    start_row: int, params: SilhouetteParams,
                    width_ratio: WidthRatio | None = None,
-                   touch_row: float | None = None) -> SilhouetteTip | None:
+                   touch_row: float | None = None,
+                   black: BlackFn | None = None) -> SilhouetteTip | None:
     """The tip of the finger crossing the border at columns left..right, from `start_row` down.
 
     `width_ratio(tip_u, tip_v, width_px)` (the calibration knows how wide a touching finger
     looks at each row) rules out a waist where a touching finger would look much narrower than
     the finger does: the search goes on below it (`_first_waist`). `touch_row`, the image row
-    where a touching finger as wide as the crossing has its tip, sizes the first rows taken."""
+    where a touching finger as wide as the crossing has its tip, sizes the first rows taken.
+    `black`, the black screen's light that `expect` includes, lets a cap hidden in content of
+    its colour be found by what no mirror can do: darken the screen below the content's own
+    light (`_covered_end`; it needs `width_ratio` too)."""
     height, width = image.shape[:2]
     lo, hi = max(left, 0), min(right + 1, width)
     if start_row >= height - 4 or hi - lo < 5:
@@ -215,6 +229,9 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
         rows = min(2 * rows, height - start_row)
     if found is None:
         return None             # the finger runs off the image bottom: no visible tip
+    if black is not None and width_ratio is not None and params.covered_level > 0:
+        found = _covered_end(image, expect, black, seen, on, found, lo, hi, start_row,
+                             params, width_ratio)
     waist, tip = found
     contrast = _mirror_contrast(image, expect, tip.u, start_row + tip.v, tip.width, params)
     return SilhouetteTip(tip.u, start_row + tip.v, tip.width, contrast, waist)
@@ -466,6 +483,125 @@ def _under_hidden_band(seen: _Changes, on: np.ndarray, clean: np.ndarray,
     if deeper_ratio > params.max_width_ratio or _off(deeper_ratio) >= _off(ratio):
         return found
     return row + top, deeper
+
+
+def _covered_end(image: np.ndarray, expect: ExpectFn, black: BlackFn, seen: _Changes,
+                 on: np.ndarray, found: tuple[int, _Tip], lo: int, hi: int, start_row: int,
+                 params: SilhouetteParams, width_ratio: WidthRatio) -> tuple[int, _Tip]:
+    """`found`, or the end of an opaque cap under it.
+
+    The finger's mirror image in the glass takes the place of part of the room's reflection,
+    which is in the black screen's light; so wherever only the mirror changes the screen, the
+    camera sees at least the displayed content's own light (the prediction without the black
+    screen's). Pixels darker than that are covered by something opaque. Where such a piece,
+    joined to the silhouette (`on`) above the tip, runs on under the waist found and ends as
+    wide as a touching finger there, it is the cap, unseen by the silhouette over content of
+    its colour (desktop chat-3, user 0 on the photo's skin: tips taken 38 and 56 rows high, at
+    a rim and at the cap's upper rows, 19 and 29 mm off); other parts of the hand that dark
+    under a tip end far narrower than a finger."""
+    tip = found[1]
+    row = int(tip.v)
+    first = max(row - params.covered_above, 0)
+    # Such a piece crosses every row from the tip's down to its end: none darker in the row
+    # `covered_min_rows` under the tip, none that ends low enough (most frames end here).
+    gate = int(np.ceil(tip.v + params.covered_min_rows))
+    if gate >= seen.change.shape[0] or not _darker(seen, black, image.shape[0], gate,
+                                                   gate + 1, lo, params).any():
+        return found
+    for extend in (False, True):
+        if extend:
+            end = min(seen.v0 + row + params.covered_rows, image.shape[0])
+            if end <= seen.v1:
+                return found
+            seen = _Changes.of(image, expect, seen.v0, end, lo, hi, params.shift_px, seen)
+        piece = _covered_piece(seen, black, image.shape[0], first, row, on, tip, lo, params)
+        if piece is None:
+            return found
+        if first + piece.shape[0] < seen.change.shape[0]:
+            break                   # it ends inside the rows taken
+    else:
+        return found
+    bottom = first + piece.shape[0] - 1
+    if bottom - tip.v < params.covered_min_rows:
+        return found
+    # A cap: its rows narrow to its end along a w² line (a rim's line of darker pixels, or
+    # a band's edge, does not), at least `covered_share` of the finger's width above the
+    # tip, and the finger, as wide as it looks above the tip or in the piece, as wide as a
+    # touching one there.
+    counts = piece.sum(axis=1).astype(np.float64)
+    width = float(counts[-40:].max())
+    rows = np.arange(first, bottom + 1)
+    # The cap's rows: from the last as wide as `fit_hi` of the piece's width to its end.
+    wide = np.flatnonzero(counts > params.fit_hi * width)
+    use = (rows > first + (int(wide[-1]) if wide.size else -1)) & (
+        counts >= params.fit_lo * width)
+    fitted = _line_zero(rows[use], counts[use]) if use.sum() >= 3 else None
+    if fitted is None or not bottom - 2.0 <= fitted <= bottom + 4.0:
+        return found
+    if width < params.covered_share * tip.width:
+        return found                # a line along a content edge, or a shadow's
+    end_u = lo + float(np.flatnonzero(piece[-1]).mean())
+    width = max(width, tip.width)
+    ratio = width_ratio(end_u, start_row + bottom, width)
+    if not params.covered_ratio_lo <= ratio <= params.covered_ratio_hi:
+        return found
+    return bottom, _Tip(end_u, fitted, width, True)
+
+
+def _darker(seen: _Changes, black: BlackFn, height: int, r0: int, r1: int, lo: int,
+            params: SilhouetteParams) -> np.ndarray:
+    """Region rows r0:r1 of `seen`: where the frame is darker than the content's own light
+    (the prediction without the black screen's) by `covered_level`, at every shift of the
+    prediction, in runs of 3 pixels or more along a row (uint8 0/1)."""
+    s = params.shift_px
+    frame = seen.region[r0:r1]
+    v0 = seen.v0 + r0 - s
+    v1 = min(seen.v0 + r1 + s, height)
+    light = black(v0, v1, lo, lo + frame.shape[1])
+    if v1 < seen.v0 + r1 + s:       # rows beyond the image repeat its last, as predicted
+        light = np.concatenate([light, np.repeat(light[-1:], seen.v0 + r1 + s - v1, axis=0)])
+    predicted = cv2.pow(seen.empty[r0: r1 + 2 * s] * np.float32(1.0 / 255.0), GAMMA)
+    content = cv2.pow(np.maximum(predicted - light, 0.0), 1.0 / GAMMA) * np.float32(255.0)
+    darker: np.ndarray | None = None
+    for d in range(2 * s + 1):
+        below = content[d: d + frame.shape[0]] - frame
+        # The channels' maximum taken pairwise: numpy's reduction over a last axis of 3
+        # took 2-15 times as long (1 and 60 rows of 150 px).
+        most = np.maximum(np.maximum(below[..., 0], below[..., 1]), below[..., 2])
+        darker = most if darker is None else np.minimum(darker, most)
+    assert darker is not None
+    mask: np.ndarray = cv2.morphologyEx((darker > params.covered_level).view(np.uint8),
+                                        cv2.MORPH_OPEN, np.ones((1, 3), np.uint8))
+    return mask
+
+
+def _covered_piece(seen: _Changes, black: BlackFn, height: int, first: int, row: int,
+                   on: np.ndarray, tip: _Tip, lo: int, params: SilhouetteParams,
+                   ) -> np.ndarray | None:
+    """Rows `first`.. of the opaque piece (`_covered_end`) that reaches lowest of those joined
+    to the silhouette between `first` and the tip's `row`, within a finger width of the tip,
+    trimmed after its last row; None if there is none."""
+    s = params.shift_px
+    mask = _darker(seen, black, height, first, seen.change.shape[0], lo, params)
+    count, labels = cv2.connectedComponents(mask, connectivity=8)
+    if count <= 1:
+        return None
+    # Joined: next to the silhouette's pixels in the rows down to the tip, near its column
+    # (within the prediction's shifts: at a content edge neither is sure).
+    reach = np.ones((2 * s + 3, 3), np.uint8)
+    near = cv2.dilate(on[first: row + 1].view(np.uint8), reach) > 0
+    centre = int(tip.u) - lo
+    near[:, : max(centre - int(tip.width), 0)] = False
+    near[:, centre + int(tip.width) + 1:] = False
+    joined = np.unique(labels[: row + 1 - first][near])
+    best: np.ndarray | None = None
+    best_end = -1
+    for label in joined[joined > 0]:
+        piece = labels == label
+        end = int(np.flatnonzero(piece.any(axis=1))[-1])
+        if end > best_end:
+            best, best_end = piece, end
+    return None if best is None else best[: best_end + 1]
 
 
 def _silhouette_end(counts: np.ndarray, end_rows: int) -> int | None:

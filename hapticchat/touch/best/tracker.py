@@ -69,8 +69,10 @@ class BestTracker:
                 "calibrate again")
         expect = self._expect(displayed)
         homography, touch_width = cal.homography, cal.touch_width_mm
+        black = None
         if expect is not None and cal.silhouette is not None:
             homography, touch_width = cal.silhouette.homography, cal.silhouette.touch_width_mm
+            black = cal.silhouette.model.black_light
         touches = []
 
         def width_ratio_at(u: float, v: float, width_px: float) -> float:
@@ -80,7 +82,7 @@ class BestTracker:
 
         for finger in locate_fingers(image, cal.band_rows, cal.empty_band, cal.border_a_px,
                                      cal.border_b, self.params, self._predict, expect,
-                                     self.silhouette, width_ratio_at):
+                                     self.silhouette, width_ratio_at, black):
             width_ratio = finger_width_mm(homography, finger) / touch_width
             if self._hovering(finger, width_ratio):
                 continue
