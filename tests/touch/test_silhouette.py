@@ -1020,3 +1020,29 @@ def test_a_darker_piece_that_cannot_be_the_cap_leaves_the_tip() -> None:
                                ratio)
         assert found == plain, (found, plain)
         assert found is None or found.tip_v_px < 135.0, found
+
+
+def test_a_faint_round_cap_far_under_a_waist_without_a_line_is_the_tip() -> None:
+    """Changes drawn directly: a finger 60 px wide changing the view strongly down to row 60
+    only, then faintly (a very dark finger on black) down to its round cap's end at row 110,
+    and its mirror from row 114. A first waist at row 60 without a w² line is no cap's end:
+    the faint cap 50 rows under it, beyond the usual 34, with its line and a touching finger's
+    width, is the tip. Not with `faint_line_rows` 0, not under a first waist with its own
+    line, and not where the faint cap looks 0.6 touching fingers wide."""
+    change = drawn_finger_change(cap_level=10.0)  # over the faint level, under the change level
+    change[60:80, 10:70] = 10.0
+    change[114:150, 10:70] = 40.0
+    on = change >= SilhouetteParams().change_level
+    seen = changes_of(change)
+    unfitted = (60, _Tip(39.5, 60.5, 60.0, False))
+    waist, tip = _faint_waist(seen, on, unfitted, 60.0, 0, 0, SilhouetteParams(), touching_60px)
+    assert abs(tip.v - 110.5) <= 1.5 and tip.fitted and waist > 100, (waist, tip)
+
+    def touching_100px(u: float, v: float, width: float) -> float:
+        return width / 100.0
+
+    for found, params, ratio in ((unfitted, SilhouetteParams(faint_line_rows=0), touching_60px),
+                                 ((60, replace(unfitted[1], fitted=True)), SilhouetteParams(),
+                                  touching_60px),
+                                 (unfitted, SilhouetteParams(), touching_100px)):
+        assert _faint_waist(seen, on, found, 60.0, 0, 0, params, ratio) == found, (params, ratio)

@@ -63,7 +63,10 @@ class SilhouetteParams:
     faint_level: float = 8.0        # pixels changed this much, joined to the finger, may
     faint_rows: int = 34            # carry its waist down this many rows at most (or
     faint_far_rows: int = 60        # this many where the finger is wider than
-    faint_far_ratio: float = 1.2    # this many touching fingers at the first waist; then
+    faint_far_ratio: float = 1.2    # this many touching fingers at the first waist, or
+    faint_line_rows: int = 70       # this many to a faint waist with a w² line looking within
+    #                                 `dim_off` of a touching finger under a first waist
+    #                                 without one, 0: not so far); then
     faint_widen_ratio: float = 0.1  # it may widen by this share of its width, as it may
     faint_gap_ratio: float = 0.45   # where the faint one is this share of it at the waist),
     faint_min: int = 4              # more than this many (a blurred edge's few rows), when ...
@@ -309,7 +312,11 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
       `faint_far_rows` where the finger is wider at the first waist than `faint_far_ratio`
       touching fingers (a band of content of about its colour across its lower part makes
       that waist, 40–50 rows above the tip: desktop chat-3 and laptop user 9 on chat-1,
-      19–26 mm high; 60 rows for every finger also put a laptop tip 13 mm low);
+      19–26 mm high; 60 rows for every finger also put a laptop tip 13 mm low), or
+      `faint_line_rows` where the first waist has no w² line and the faint one has, looking
+      within `dim_off` of a touching finger's width (a very dark finger on black: laptop user
+      9, frames 608–610 of seeds 9–11, the faint cap 34–65 rows under the first waist, 12–25
+      mm high; it only reaches further, the tests below are the same);
     - the faint silhouette is still a cap at the first waist (`faint_cap_ratio` of the
       finger's width: the faint edge of a finger seen at a tilt is a thin tail, and following
       it put rendered tips 3–4 mm low);
@@ -368,6 +375,13 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     # carry it further.
     wide = ratio > params.faint_far_ratio
     reach = params.faint_far_rows if wide else params.faint_rows
+    # A faint round cap as wide as a touching finger's, under a first waist that is no cap's
+    # end (no w² line), may lie further: a very dark finger on black shows its cap's lower
+    # half only faintly (laptop user 9, 34–65 rows under the silhouette's end, 12–25 mm high).
+    if params.faint_line_rows > 0 and deeper is not None and deeper[1].fitted and \
+            not tip.fitted and width_ratio is not None and \
+            _off(_ratio(deeper[1], start_row, width_ratio)) <= params.dim_off:
+        reach = max(reach, params.faint_line_rows)
     if deeper is None or not waist + params.faint_min < deeper[0] <= waist + reach:
         return found
     smooth = _smooth_widths(clean)
