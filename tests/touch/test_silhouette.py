@@ -1046,3 +1046,39 @@ def test_a_faint_round_cap_far_under_a_waist_without_a_line_is_the_tip() -> None
                                   touching_60px),
                                  (unfitted, SilhouetteParams(), touching_100px)):
         assert _faint_waist(seen, on, found, 60.0, 0, 0, params, ratio) == found, (params, ratio)
+
+
+def test_a_faint_cap_end_above_a_narrow_neck_without_a_line_is_the_tip() -> None:
+    """Changes drawn directly: a finger 60 px wide changing the view strongly down to row 80,
+    its cap (half an ellipse 45 rows tall) faintly down to row 120, where it meets its faint
+    mirror 29 px wide, too wide for a w² line to end there; under that a neck 20 px wide
+    changes the view strongly (rows 140–148), then the mirror's body. A first waist at the
+    neck, without a line, where the finger looks a third of a touching one's width, is no tip:
+    the faint waist above it, where the finger looks like a touching one, is. Not with
+    `faint_above_off` 0, not under a first waist with a line, and not where the neck looks
+    like a touching finger."""
+    change = np.zeros((220, 80), np.float32)
+    change[:80, 10:70] = 50.0
+    cap = np.zeros(change.shape, np.uint8)
+    cv2.ellipse(cap, (39, 80), (30, 45), 0, 0, 360, 1, -1)
+    cap[:80] = 0
+    cap[121:] = 0
+    mirror = np.zeros_like(cap)
+    mirror[121:162] = cap[80:121][::-1]          # the cap reflected about row 120.5
+    change[(cap | mirror) > 0] = 10.0            # faint: over the faint level, under the change
+    change[140:149, 30:50] = 40.0
+    change[149:190, 10:70] = 40.0
+    on = change >= SilhouetteParams().change_level
+    seen = changes_of(change)
+    neck = (144, _Tip(39.5, 144.5, 20.0, False))
+    waist, tip = _faint_waist(seen, on, neck, 60.0, 0, 0, SilhouetteParams(), touching_60px)
+    assert abs(tip.v - 120.5) <= 1.5 and not tip.fitted and waist < 125, (waist, tip)
+
+    def as_wide_as_touching(u: float, v: float, width: float) -> float:
+        return 1.0
+
+    for found, params, ratio in ((neck, SilhouetteParams(faint_above_off=0), touching_60px),
+                                 ((144, replace(neck[1], fitted=True)), SilhouetteParams(),
+                                  touching_60px),
+                                 (neck, SilhouetteParams(), as_wide_as_touching)):
+        assert _faint_waist(seen, on, found, 60.0, 0, 0, params, ratio) == found, (params, ratio)

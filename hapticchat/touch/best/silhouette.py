@@ -67,6 +67,9 @@ class SilhouetteParams:
     faint_line_rows: int = 70       # this many to a faint waist with a w² line looking within
     #                                 `dim_off` of a touching finger under a first waist
     #                                 without one, 0: not so far); then
+    faint_above_off: float = 0.3    # a faint waist above a first one without a line looking
+    #                                 under `neck_ratio` touching fingers: taken where the
+    #                                 finger looks within this (|log|) of one (0: never)
     faint_widen_ratio: float = 0.1  # it may widen by this share of its width, as it may
     faint_gap_ratio: float = 0.45   # where the faint one is this share of it at the waist),
     faint_min: int = 4              # more than this many (a blurred edge's few rows), when ...
@@ -315,8 +318,8 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
       19–26 mm high; 60 rows for every finger also put a laptop tip 13 mm low), or
       `faint_line_rows` where the first waist has no w² line and the faint one has, looking
       within `dim_off` of a touching finger's width (a very dark finger on black: laptop user
-      9, frames 608–610 of seeds 9–11, the faint cap 34–65 rows under the first waist, 12–25
-      mm high; it only reaches further, the tests below are the same);
+      9, frames 608–610 of seeds 9–11, the faint cap 34–65 rows under the first waist,
+      12–25 mm high; it only reaches further, the tests below are the same);
     - the faint silhouette is still a cap at the first waist (`faint_cap_ratio` of the
       finger's width: the faint edge of a finger seen at a tilt is a thin tail, and following
       it put rendered tips 3–4 mm low);
@@ -343,7 +346,11 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     waist without one is taken when the finger there is nearer a touching one's width (the
     first waist ended a neck of prediction error: two laptop seed-3 tips 19 and 32 mm low).
     And a first waist with a line stands against a faint one without where the finger looks
-    further from a touching one's width (laptop seed 1, frame 860: 12.6 mm low)."""
+    further from a touching one's width (laptop seed 1, frame 860: 12.6 mm low). A faint waist
+    above a first one with neither line is taken where the first looks narrower than
+    `neck_ratio` touching fingers and the faint one within `faint_above_off` of one (taken
+    under first waists with a line too, it brought desktop frame 323 of four seeds from 9.2–9.7
+    to 3.4–6.3 mm but took five other tips 0.5–3.9 mm further off)."""
     waist = found[0]
     faint = seen.change >= params.faint_level
     # The faint silhouette is at most this wide at the waist (the width tested last): most
@@ -361,6 +368,15 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
                           width_ratio)
     tip = found[1]
     ratio = _ratio(tip, start_row, width_ratio)
+    if params.faint_above_off > 0 and deeper is not None and width_ratio is not None and \
+            deeper[0] < waist and not tip.fitted and ratio < params.neck_ratio and \
+            _off(_ratio(deeper[1], start_row, width_ratio)) <= params.faint_above_off:
+        # A first waist without a line where the finger looks far narrower than a touching
+        # one, under a faint waist where it looks like one: the faint one is the cap's end
+        # and the first a neck below it (laptop users 3 and 4 on chat-1's skin band: the cap
+        # meets its mirror at 0.4–0.5 of the width, the neck 22–47 rows under it, 10.6–13.2
+        # mm off).
+        return deeper
     if deeper is not None and width_ratio is not None and deeper[1].fitted != tip.fitted:
         # Of a waist with a w² line and one without, the one where the finger looks nearer a
         # touching one's width: a faint cap above a neck of prediction error, or a fitted tip
