@@ -154,7 +154,8 @@ class SilhouetteParams:
     #                                 further from a touching finger's width
     neck_ratio: float = 0.6         # a waist where it looks narrower than this many touching
     soft_near_lo: float = 0.85      # fingers gives way to a soft waist above it without a w²
-    soft_near_hi: float = 1.3       # line where it looks within this many of one
+    soft_near_hi: float = 1.3       # line where it looks within this many of one (and, with
+    #                                 no line itself, to a faint one: `faint_above_off`)
 
 
 @dataclass(frozen=True)
@@ -374,7 +375,7 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
         # A first waist without a line where the finger looks far narrower than a touching
         # one, under a faint waist where it looks like one: the faint one is the cap's end
         # and the first a neck below it (laptop users 3 and 4 on chat-1's skin band: the cap
-        # meets its mirror at 0.4–0.5 of the width, the neck 22–47 rows under it, 10.6–13.2
+        # meets its mirror under half the width, the neck 22–47 rows under it, 10.6–13.2
         # mm off).
         return deeper
     if deeper is not None and width_ratio is not None and deeper[1].fitted != tip.fitted:
