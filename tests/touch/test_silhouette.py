@@ -74,6 +74,11 @@ def touching_60px(u: float, v: float, width: float) -> float:
     return width / 60.0
 
 
+def touching_100px(u: float, v: float, width: float) -> float:
+    """A touching finger looks 100 px wide everywhere."""
+    return width / 100.0
+
+
 def test_the_tip_of_a_touching_finger_within_a_row_and_its_mirror_seen() -> None:
     screen = flat_screen((40, 40, 40))
     for tip_row in (80, 130, 200):
@@ -1002,9 +1007,6 @@ def test_a_darker_piece_that_cannot_be_the_cap_leaves_the_tip() -> None:
                           touching_60px)
     assert high is not None and high.tip_v_px < 130.0, high
 
-    def touching_100px(u: float, v: float, width: float) -> float:
-        return width / 100.0
-
     line = screen.copy()
     cap = (finger_mask(140) > 0) & (screen != 40).any(axis=2)
     keep = np.zeros_like(cap)
@@ -1037,9 +1039,6 @@ def test_a_faint_round_cap_far_under_a_waist_without_a_line_is_the_tip() -> None
     unfitted = (60, _Tip(39.5, 60.5, 60.0, False))
     waist, tip = _faint_waist(seen, on, unfitted, 60.0, 0, 0, SilhouetteParams(), touching_60px)
     assert abs(tip.v - 110.5) <= 1.5 and tip.fitted and waist > 100, (waist, tip)
-
-    def touching_100px(u: float, v: float, width: float) -> float:
-        return width / 100.0
 
     for found, params, ratio in ((unfitted, SilhouetteParams(faint_line_rows=0), touching_60px),
                                  ((60, replace(unfitted[1], fitted=True)), SilhouetteParams(),
