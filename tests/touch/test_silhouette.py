@@ -729,6 +729,16 @@ def test_a_cap_meeting_its_mirror_wide_is_a_waist() -> None:
     assert narrow_only is not None and narrow_only[1].v > 170, narrow_only
 
 
+def faint_waist_of(change: np.ndarray, found: tuple[int, _Tip],
+                   params: SilhouetteParams | None = None,
+                   width_ratio: WidthRatio = touching_60px) -> tuple[int, _Tip]:
+    """`_faint_waist` on a drawn change map (its finger 60 px wide) from the first waist
+    `found`."""
+    params = params or SilhouetteParams()
+    on = change >= params.change_level
+    return _faint_waist(changes_of(change), on, found, 60.0, 0, 0, params, width_ratio)
+
+
 def test_a_faint_cap_with_a_line_above_an_unfitted_waist_is_the_tip() -> None:
     """Changes drawn directly: a finger 60 px wide changing the view strongly down to row 80,
     its round cap (ending at row 110) only faintly, then a patch of prediction error under it
@@ -738,13 +748,10 @@ def test_a_faint_cap_with_a_line_above_an_unfitted_waist_is_the_tip() -> None:
     change = drawn_finger_change(cap_level=10.0)  # over the faint level, under the change level
     change[112:124, 35:44] = 40.0
     change[124:140, 10:70] = 40.0
-    on = change >= SilhouetteParams().change_level
-    seen = changes_of(change)
 
     for fitted in (False, True):
         found = (123, _Tip(39.5, 123.5, 9.0, fitted))
-        waist, tip = _faint_waist(seen, on, found, 60.0, 0, 0, SilhouetteParams(),
-                                  touching_60px)
+        waist, tip = faint_waist_of(change, found)
         if fitted:
             assert (waist, tip) == found
         else:
@@ -1034,17 +1041,15 @@ def test_a_faint_round_cap_far_under_a_waist_without_a_line_is_the_tip() -> None
     change = drawn_finger_change(cap_level=10.0)  # over the faint level, under the change level
     change[60:80, 10:70] = 10.0
     change[114:150, 10:70] = 40.0
-    on = change >= SilhouetteParams().change_level
-    seen = changes_of(change)
     unfitted = (60, _Tip(39.5, 60.5, 60.0, False))
-    waist, tip = _faint_waist(seen, on, unfitted, 60.0, 0, 0, SilhouetteParams(), touching_60px)
+    waist, tip = faint_waist_of(change, unfitted)
     assert abs(tip.v - 110.5) <= 1.5 and tip.fitted and waist > 100, (waist, tip)
 
     for found, params, ratio in ((unfitted, SilhouetteParams(faint_line_rows=0), touching_60px),
                                  ((60, replace(unfitted[1], fitted=True)), SilhouetteParams(),
                                   touching_60px),
                                  (unfitted, SilhouetteParams(), touching_100px)):
-        assert _faint_waist(seen, on, found, 60.0, 0, 0, params, ratio) == found, (params, ratio)
+        assert faint_waist_of(change, found, params, ratio) == found, (params, ratio)
 
 
 def test_a_faint_cap_end_above_a_narrow_neck_without_a_line_is_the_tip() -> None:
@@ -1067,10 +1072,8 @@ def test_a_faint_cap_end_above_a_narrow_neck_without_a_line_is_the_tip() -> None
     change[(cap | mirror) > 0] = 10.0            # faint: over the faint level, under the change
     change[140:149, 30:50] = 40.0
     change[149:190, 10:70] = 40.0
-    on = change >= SilhouetteParams().change_level
-    seen = changes_of(change)
     neck = (144, _Tip(39.5, 144.5, 20.0, False))
-    waist, tip = _faint_waist(seen, on, neck, 60.0, 0, 0, SilhouetteParams(), touching_60px)
+    waist, tip = faint_waist_of(change, neck)
     assert abs(tip.v - 120.5) <= 1.5 and not tip.fitted and waist < 125, (waist, tip)
 
     def as_wide_as_touching(u: float, v: float, width: float) -> float:
@@ -1080,4 +1083,4 @@ def test_a_faint_cap_end_above_a_narrow_neck_without_a_line_is_the_tip() -> None
                                  ((144, replace(neck[1], fitted=True)), SilhouetteParams(),
                                   touching_60px),
                                  (neck, SilhouetteParams(), as_wide_as_touching)):
-        assert _faint_waist(seen, on, found, 60.0, 0, 0, params, ratio) == found, (params, ratio)
+        assert faint_waist_of(change, found, params, ratio) == found, (params, ratio)
