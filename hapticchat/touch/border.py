@@ -140,7 +140,10 @@ def _subpixel(grey: np.ndarray, line: np.ndarray, segments: np.ndarray) -> np.nd
     idx = np.arange(k.size)
     a, b, c = step[idx, k - 1], step[idx, k], step[idx, k + 1]
     denom = a - 2 * b + c
-    frac = np.where(np.abs(denom) > 1e-9, 0.5 * (a - c) / denom, 0.0)
+    # Divided only where the parabola is curved (np.where would divide everywhere, warning
+    # about the zeros it then discards).
+    frac = np.divide(0.5 * (a - c), denom, out=np.zeros_like(denom),
+                     where=np.abs(denom) > 1e-9)
     v = rows[idx, k] + 0.5 + np.clip(frac, -0.5, 0.5)
     strong = b > 0.5 * np.median(b)
     if strong.sum() < 10:

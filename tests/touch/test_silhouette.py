@@ -1084,3 +1084,71 @@ def test_a_faint_cap_end_above_a_narrow_neck_without_a_line_is_the_tip() -> None
                                   touching_60px),
                                  (neck, SilhouetteParams(), as_wide_as_touching)):
         assert faint_waist_of(change, found, params, ratio) == found, (params, ratio)
+
+
+def test_a_soft_waist_whose_line_ends_rows_under_it_is_the_tip() -> None:
+    """A silhouette drawn row by row: 60 px wide, then a long cap (half an ellipse 50 rows
+    tall, ending at row 110) that meets its mirror at row 107, still 19 px wide; the mirror
+    rises by 5 px (a soft rise: bright content hides the rest), fades out to nothing 30 rows
+    on, then returns whole. The cap's w² line ends about 3.7 rows under its narrowest row: that
+    soft waist with its line is the tip. Allowed only the 2 rows a full waist's line may end
+    under it, the soft waist has no line and the fade's end is taken, 20 rows low."""
+    widths = np.zeros(240)
+    widths[:60] = 60
+    for v in range(60, 108):
+        widths[v] = round(60.0 * np.sqrt(max(1.0 - ((v - 60 + 0.5) / 50.0) ** 2, 0.0)))
+    meet = float(widths[107])
+    widths[108:113] = meet + np.array([1, 2, 4, 5, 5])
+    widths[113:137] = np.round(np.linspace(meet + 3, 0, 24))
+    widths[137:] = 60
+    on = np.zeros((240, 80), bool)
+    for v, w in enumerate(widths.astype(int)):
+        on[v, 10 + (60 - w) // 2: 10 + (60 - w) // 2 + w] = True
+    counts = on.sum(axis=1).astype(np.float64)
+
+    def as_wide_as_touching(u: float, v: float, width: float) -> float:
+        return 1.0
+
+    def waist_with(params: SilhouetteParams) -> tuple[int, _Tip] | None:
+        return _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0,
+                            params, as_wide_as_touching)
+
+    found = waist_with(SilhouetteParams())
+    assert found is not None and found[1].fitted and abs(found[1].v - 110.0) <= 1.5, found
+    full_only = waist_with(SilhouetteParams(soft_down_px=SilhouetteParams().refine_down_px))
+    assert full_only is not None and full_only[1].v > 125.0, full_only
+
+
+def test_a_waist_ending_a_stem_inside_a_faint_mirror_gives_way_to_the_cap_above() -> None:
+    """Changes drawn directly: a finger 60 px wide and its round cap (ending at row 110) change
+    the view strongly; under the cap a stem 4 px wide does too, for 18 rows, inside the faint
+    mirror (the cap reflected about row 110.5). The silhouette's own waist, without a w² line,
+    is the stem's end, where the faint mirror is nine tenths of the finger's width: the faint
+    silhouette's waist above it, with its line at the cap's end, is the tip. Not with
+    `faint_mirror_ratio` 0, nor where the faint changes under the cap are only a narrow stripe
+    (half the finger's width: no mirror)."""
+    change = np.zeros((220, 80), np.float32)
+    change[:80, 10:70] = 50.0
+    cap = np.zeros(change.shape, np.uint8)
+    cv2.circle(cap, (39, 80), 30, 1, -1)
+    cap[:80] = 0
+    mirror = np.zeros_like(cap)
+    mirror[111:141] = cap[81:111][::-1]
+    stem = (slice(110, 128), slice(38, 42))
+    stem_end = (127, _Tip(39.5, 127.5, 60.0, False))
+
+    def drawn(faint: np.ndarray) -> np.ndarray:
+        drawn = change.copy()
+        drawn[faint > 0] = 10.0         # over the faint level, under the change level
+        drawn[cap > 0] = 50.0
+        drawn[stem] = 40.0
+        return drawn
+
+    waist, tip = faint_waist_of(drawn(mirror), stem_end)
+    assert tip.fitted and abs(tip.v - 110.5) <= 1.5 and waist < 115, (waist, tip)
+    unchanged = faint_waist_of(drawn(mirror), stem_end, SilhouetteParams(faint_mirror_ratio=0))
+    assert unchanged == stem_end
+    stripe = mirror.copy()
+    stripe[:, : 25] = 0
+    stripe[:, 55:] = 0
+    assert faint_waist_of(drawn(stripe), stem_end) == stem_end

@@ -70,6 +70,9 @@ class SilhouetteParams:
     faint_above_off: float = 0.3    # a faint waist above a first one without a line looking
     #                                 under `neck_ratio` touching fingers: taken where the
     #                                 finger looks within this (|log|) of one (0: never)
+    faint_mirror_ratio: float = 0.6  # a first waist without a line where the faint silhouette
+    #                                 is this share of the finger's width lies in the mirror:
+    #                                 a faint waist above it with a line is the tip (0: never)
     faint_widen_ratio: float = 0.1  # it may widen by this share of its width, as it may
     faint_gap_ratio: float = 0.45   # where the faint one is this share of it at the waist),
     faint_min: int = 4              # more than this many (a blurred edge's few rows), when ...
@@ -100,6 +103,10 @@ class SilhouetteParams:
     #                                 (12 left a line 12.2 rows up unused, the tip 14 mm low
     #                                 at the waist: laptop seed 2's frame 900; 14 put another
     #                                 tip 12.3 mm high)
+    refine_down_px: float = 2.0     # ... or this far below it,
+    soft_down_px: float = 4.0       # or this far below a soft waist (a cap meeting its mirror
+    #                                 wide, mostly hidden: its line ends under the narrowest
+    #                                 row; 6 put desktop frames 83 and 86 5-11 mm low)
     neck_rows: int = 20             # a waist this near the border: the fit ends where the cap
     #                                 first stops narrowing (the neck of a faint mirror)
     neck_flat_rows: int = 4         # ... or where its width is held within 1 px this many
@@ -259,7 +266,9 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
     below it when the finger looks far too narrow there (under `neck_ratio`): laptop chat-1,
     waists 30–60 rows down a neck of prediction error or of a mirror mostly hidden, 13 mm to
     a failure (6 touches on seeds 0–3 right, none moved wrong; with 0.5, 5 right; with 0.7
-    and 0.8..1.3, 7 right but one more failure)."""
+    and 0.8..1.3, 7 right but one more failure). A soft waist's line may end further under it
+    (`soft_down_px`) than a full one's (`refine_down_px`): the cap meets the hidden mirror
+    wide."""
     aside: tuple[float, int, _Tip] | None = None
     # Waists from the silhouette without specks; the tip's place from all of it (specks under a
     # tip are mirror, the cap's last rows are narrow runs). Zeros beyond the region lower the
@@ -272,6 +281,16 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
         if tip is None:
             continue
         ratio = _ratio(tip, start_row, width_ratio)
+        if soft and not tip.fitted and params.soft_down_px > params.refine_down_px:
+            # A cap meeting a mostly hidden mirror wide: its narrowest row is still a fifth of
+            # the width or more, and its w² line ends rows under it (laptop user 4 on chat-1,
+            # seed 13's frame 899: 2.4 rows; without its line the neck below was taken, 12.4
+            # mm low).
+            again = _tip_at(on, counts, waist, full, lo,
+                            replace(params, refine_down_px=params.soft_down_px))
+            if again is not None and again.fitted:
+                tip = again
+                ratio = _ratio(tip, start_row, width_ratio)
         if soft and not tip.fitted:
             # Held for a full waist below it where the finger looks far too narrow: that one
             # lies in a neck under the tip (a mirror mostly hidden, or prediction error), and
@@ -351,7 +370,12 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     above a first one with neither line is taken where the first looks narrower than
     `neck_ratio` touching fingers and the faint one within `faint_above_off` of one (taken
     under first waists with a line too, it brought desktop frame 323 of four seeds from 9.2–9.7
-    to 3.4–6.3 mm but took five other tips 0.5–3.9 mm further off)."""
+    to 3.4–6.3 mm but took five other tips 0.5–3.9 mm further off). And a first waist without
+    a line where the faint silhouette is still `faint_mirror_ratio` of the finger's width
+    lies inside the faint mirror, at the end of a stem of strong change: the faint waist above
+    it with a line, where the mirror begins, is the tip (whatever the widths: both are
+    measured over the rows above each waist, and the stem's rows make the first look narrower
+    than the cap's do)."""
     waist = found[0]
     faint = seen.change >= params.faint_level
     # The faint silhouette is at most this wide at the waist (the width tested last): most
@@ -377,6 +401,15 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
         # and the first a neck below it (laptop users 3 and 4 on chat-1's skin band: the cap
         # meets its mirror under half the width, the neck 22–47 rows under it, 10.6–13.2
         # mm off).
+        return deeper
+    if params.faint_mirror_ratio > 0 and deeper is not None and deeper[0] < waist and \
+            deeper[1].fitted and not tip.fitted and \
+            _smooth_widths(clean)[waist] >= params.faint_mirror_ratio * full:
+        # A first waist without a line where the faint silhouette is most of the finger's
+        # width: that waist is the end of a stem of strong change inside the faint mirror,
+        # which widens from the faint waist above, the cap's end (laptop user 4 on chat-1,
+        # seed 10's frame 889: a stem 14 rows long, 14.9 mm low; held-out seed 15's frame
+        # 579, user 9 on black, 16.5 mm).
         return deeper
     if deeper is not None and width_ratio is not None and deeper[1].fitted != tip.fitted:
         # Of a waist with a w² line and one without, the one where the finger looks nearer a
@@ -1176,7 +1209,7 @@ def _refine(counts: np.ndarray, waist: int, full: float,
                     min(last + params.run_reach_px, float(rows[later[0]])):
                 return tip
     tip = _line_zero(rows[use], w[use])
-    if tip is not None and end - params.refine_up_px <= tip <= waist + 2.0:
+    if tip is not None and end - params.refine_up_px <= tip <= waist + params.refine_down_px:
         return tip
     return None
 
