@@ -1152,3 +1152,28 @@ def test_a_waist_ending_a_stem_inside_a_faint_mirror_gives_way_to_the_cap_above(
     stripe[:, : 25] = 0
     stripe[:, 55:] = 0
     assert faint_waist_of(drawn(stripe), stem_end) == stem_end
+
+
+def test_a_faint_silhouette_widening_under_a_fitted_cap_end_does_not_carry_it_down() -> None:
+    """Changes drawn directly: a finger 60 px wide and its round cap change the view strongly,
+    the cap's line ending at row 109.5; faint pixels (its mirror) continue it at 18 px, widen
+    by 2 px down to the first waist (row 112), narrow to a faint waist at row 118 (the mirror
+    over the content), then widen into the mirror's body. From the first waist down the faint
+    silhouette only narrows, but from the cap's end it widens: the first tip stays. Compared
+    from the waist alone (`faint_from_tip` off), the faint waist 6 rows lower is taken."""
+    change = np.zeros((220, 80), np.float32)
+    change[:80, 10:70] = 50.0
+    cap = np.zeros(change.shape, np.uint8)
+    cv2.circle(cap, (39, 80), 30, 1, -1)
+    cap[:80] = 0
+    change[cap > 0] = 50.0
+    faint = [20, 18, 18, 19, 20, 20, 19, 17, 15, 13, 11, 16, 22, 30, 40, 50]
+    for row, width in zip(range(108, 124), faint, strict=True):
+        left = 40 - width // 2
+        change[row, left: left + width] = np.maximum(change[row, left: left + width], 10.0)
+    change[124:150, 10:70] = 10.0
+    change[150:, 10:70] = 40.0
+    first = (112, _Tip(39.5, 109.5, 60.0, True))
+    assert faint_waist_of(change, first) == first
+    waist, tip = faint_waist_of(change, first, SilhouetteParams(faint_from_tip=False))
+    assert waist > 115 and tip.v > 114.0, (waist, tip)

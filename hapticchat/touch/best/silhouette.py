@@ -73,6 +73,9 @@ class SilhouetteParams:
     faint_mirror_ratio: float = 0.6  # a first waist without a line where the faint silhouette
     #                                 is this share of the finger's width lies in the mirror:
     #                                 a faint waist above it with a line is the tip (0: never)
+    faint_from_tip: bool = True     # the faint silhouette must not widen from a first tip's
+    #                                 line end down either (a widening under the cap's end is
+    #                                 the mirror); below, the tests from the first waist down:
     faint_widen_ratio: float = 0.1  # it may widen by this share of its width, as it may
     faint_gap_ratio: float = 0.45   # where the faint one is this share of it at the waist),
     faint_min: int = 4              # more than this many (a blurred edge's few rows), when ...
@@ -106,7 +109,8 @@ class SilhouetteParams:
     refine_down_px: float = 2.0     # ... or this far below it,
     soft_down_px: float = 4.0       # or this far below a soft waist (a cap meeting its mirror
     #                                 wide, mostly hidden: its line ends under the narrowest
-    #                                 row; 6 put desktop frames 83 and 86 5-11 mm low)
+    #                                 row; 6 put desktop frames 83 and 86 of eight seeds 5–11
+    #                                 mm low)
     neck_rows: int = 20             # a waist this near the border: the fit ends where the cap
     #                                 first stops narrowing (the neck of a faint mirror)
     neck_flat_rows: int = 4         # ... or where its width is held within 1 px this many
@@ -343,8 +347,9 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     - the faint silhouette is still a cap at the first waist (`faint_cap_ratio` of the
       finger's width: the faint edge of a finger seen at a tilt is a thin tail, and following
       it put rendered tips 3–4 mm low);
-    - and it does not widen on the way down (it would have entered the mirror, or a prediction
-      error beside the tip), but for `faint_widen_ratio` of the finger's width where the finger
+    - and it does not widen on the way down, from the first waist or, where the first tip has
+      a w² line, from that line's end (it would have entered the mirror, or a prediction error
+      beside the tip), but for `faint_widen_ratio` of the finger's width where the finger
       is too wide at the first waist (the band's faint pixels fill it to a px or two less than
       the rows below: six of those tips 14–30 mm high; 0.06 and 0.08 moved five of the six,
       0.15 also put two others 12–13 mm off), or where the faint silhouette is still
@@ -439,6 +444,13 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     widen = params.faint_widen_ratio * full if wide or gap else 0.0
     if smooth[waist] < params.faint_cap_ratio * full or \
             smooth[waist + 1: deeper[0] + 1].max() > smooth[waist] + widen:
+        return found
+    # Under a first tip with a line the widths are compared from the cap's end, above the
+    # waist: a faint silhouette widening there is the mirror beginning, and its waist lower
+    # down a narrowing of the mirror over the content (desktop chat-4, seed 16's frame 332:
+    # 8 rows low, 15.8 mm).
+    top = min(int(np.ceil(tip.v)), waist) if params.faint_from_tip and tip.fitted else waist
+    if top < waist and smooth[top + 1: deeper[0] + 1].max() > smooth[top] + widen:
         return found
     return deeper
 
