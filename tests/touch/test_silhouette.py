@@ -79,6 +79,11 @@ def touching_100px(u: float, v: float, width: float) -> float:
     return width / 100.0
 
 
+def as_wide_as_touching(u: float, v: float, width: float) -> float:
+    """The finger looks as wide as a touching one, whatever its width."""
+    return 1.0
+
+
 def test_the_tip_of_a_touching_finger_within_a_row_and_its_mirror_seen() -> None:
     screen = flat_screen((40, 40, 40))
     for tip_row in (80, 130, 200):
@@ -794,9 +799,6 @@ def test_a_faint_gap_across_the_cap_is_crossed_though_the_cap_widens_below_it() 
     change[140:174, 10:70] = 40.0
     params = SilhouetteParams()
 
-    def as_wide_as_touching(u: float, v: float, width: float) -> float:
-        return 1.0
-
     on, seen, found = drawn_first_waist(change, params, as_wide_as_touching)
     assert found is not None and found[1].fitted and found[1].v < 93, found
     _, tip = _faint_waist(seen, on, found, 60.0, 0, 0, params, as_wide_as_touching)
@@ -858,8 +860,8 @@ def test_a_cap_under_the_faint_level_is_found_where_the_screen_beside_is_quiet()
     assert dim(found, None) == found
     fitted = (81, replace(found[1], fitted=True))
     assert dim(fitted, 1.0) == fitted
-    as_wide_as_touching = (81, replace(found[1], width=60.0))
-    assert dim(as_wide_as_touching, 1.0) == as_wide_as_touching
+    touching_wide = (81, replace(found[1], width=60.0))
+    assert dim(touching_wide, 1.0) == touching_wide
 
 
 def cap_hidden_in_a_band(shift_px: int = 0) -> _Changes:
@@ -1076,9 +1078,6 @@ def test_a_faint_cap_end_above_a_narrow_neck_without_a_line_is_the_tip() -> None
     waist, tip = faint_waist_of(change, neck)
     assert abs(tip.v - 120.5) <= 1.5 and not tip.fitted and waist < 125, (waist, tip)
 
-    def as_wide_as_touching(u: float, v: float, width: float) -> float:
-        return 1.0
-
     for found, params, ratio in ((neck, SilhouetteParams(faint_above_off=0), touching_60px),
                                  ((144, replace(neck[1], fitted=True)), SilhouetteParams(),
                                   touching_60px),
@@ -1105,9 +1104,6 @@ def test_a_soft_waist_whose_line_ends_rows_under_it_is_the_tip() -> None:
     for v, w in enumerate(widths.astype(int)):
         on[v, 10 + (60 - w) // 2: 10 + (60 - w) // 2 + w] = True
     counts = on.sum(axis=1).astype(np.float64)
-
-    def as_wide_as_touching(u: float, v: float, width: float) -> float:
-        return 1.0
 
     def waist_with(params: SilhouetteParams) -> tuple[int, _Tip] | None:
         return _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0,

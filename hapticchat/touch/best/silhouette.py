@@ -393,6 +393,7 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     joined[0] = False                   # the background of `faint`
     grown: np.ndarray = joined[labels] | on
     clean = _without_specks(grown, params.speck_px)
+    smooth = _smooth_widths(clean)      # the faint silhouette's widths, for the tests below
     deeper = _first_waist(grown, grown.sum(axis=1).astype(np.float64), clean, full, lo,
                           start_row, replace(params, waist_ratio=params.faint_waist_ratio),
                           width_ratio)
@@ -409,7 +410,7 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
         return deeper
     if params.faint_mirror_ratio > 0 and deeper is not None and deeper[0] < waist and \
             deeper[1].fitted and not tip.fitted and \
-            _smooth_widths(clean)[waist] >= params.faint_mirror_ratio * full:
+            smooth[waist] >= params.faint_mirror_ratio * full:
         # A first waist without a line where the faint silhouette is most of the finger's
         # width: that waist is the end of a stem of strong change inside the faint mirror,
         # which widens from the faint waist above, the cap's end (laptop user 4 on chat-1,
@@ -439,7 +440,6 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
         reach = max(reach, params.faint_line_rows)
     if deeper is None or not waist + params.faint_min < deeper[0] <= waist + reach:
         return found
-    smooth = _smooth_widths(clean)
     gap = smooth[waist] >= params.faint_gap_ratio * full
     widen = params.faint_widen_ratio * full if wide or gap else 0.0
     if smooth[waist] < params.faint_cap_ratio * full or \
