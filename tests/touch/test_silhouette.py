@@ -24,6 +24,7 @@ from hapticchat.touch.best.silhouette import (
     _under_hidden_band,
     _without_side_pieces,
     _without_specks,
+    _without_strips,
     change_map,
     silhouette_tip,
 )
@@ -581,6 +582,46 @@ def test_only_thin_pieces_begun_beside_the_finger_are_dropped_and_only_below_its
     dropped = on & ~kept
     assert dropped[50:100, 2:5].all() and not dropped[:, 5:].any()
     assert not dropped[:50].any()
+
+
+def test_a_strip_beside_the_cap_running_on_under_it_does_not_carry_the_tip_down() -> None:
+    """A dark finger (its mirror does not show) whose cap ends at row 150, and a line the
+    prediction misses, 8 px wide, along the finger's right edge from row 100 (joined to the
+    finger, apart from the cap as it narrows) down to row 172, in the same columns: the tip is
+    the cap's end. Kept (`strip_rows` 0), the line's end is taken."""
+    screen = flat_screen((40, 40, 40))
+    image = scene(screen, 150, mirror_share=0.0)
+    image[100:173, 122:130] = (90, 90, 90)
+    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    assert found is not None and abs(found.tip_v_px - 150.5) <= 2.0, found
+    kept = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
+                          SilhouetteParams(strip_rows=0))
+    assert kept is not None and kept.tip_v_px > 165.0, kept
+
+
+def test_only_strips_that_stood_apart_beside_the_finger_are_cleared() -> None:
+    """A silhouette drawn directly: a finger 40 px wide, its cap ending at row 49. Cleared: the
+    rows under the cap where an 8 px strip that ran beside it (a gap between) is all there is.
+    Kept: a stem as long under the cap's middle (no gap beside it in the row above), a strip
+    beside it only 6 rows long, and a mirror widening from the tip."""
+    on = np.zeros((120, 90), bool)
+    on[:40, 10:70] = True               # the finger, with the strip's columns (62..69) ...
+    on[40:50, 20:40] = True             # ... its cap ending at row 49, ...
+    on[40:75, 62:70] = True             # ... and the strip beside it, alone from row 50
+    strip = _without_strips(on, SilhouetteParams())
+    assert not strip[50:75].any() and np.array_equal(strip[:50], on[:50])
+    stem = on.copy()
+    stem[40:75, 62:70] = False
+    stem[50:70, 27:33] = True           # under the cap's middle, joined to it
+    assert np.array_equal(_without_strips(stem, SilhouetteParams()), stem)
+    short = on.copy()
+    short[56:75, 62:70] = False         # alone for 6 rows only
+    assert np.array_equal(_without_strips(short, SilhouetteParams()), short)
+    mirror = stem.copy()
+    mirror[50:70, 27:33] = False
+    for k in range(20):                 # widening a px a side each row
+        mirror[50 + k, 29 - k // 2: 31 + k // 2] = True
+    assert np.array_equal(_without_strips(mirror, SilhouetteParams()), mirror)
 
 
 def test_changes_extended_chunk_by_chunk_are_those_made_at_once() -> None:

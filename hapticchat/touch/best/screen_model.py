@@ -97,7 +97,8 @@ class ScreenModel:
                                 borderMode=cv2.BORDER_REPLICATE)
             cv2.accumulateProduct(cv2.LUT(sampled, _DECODE),
                                   self.weight[k][r0 + ra: r0 + rb, u0:u1], linear[ra:rb])
-        content_planes = cv2.split(linear)
+        # One copy into planes (cv2.split costs three times as much on these small blocks).
+        content_planes = np.ascontiguousarray(linear.transpose(2, 0, 1))
         planes = []
         for j in range(3):
             camera = self.black[j][r0:r1, u0:u1].copy()

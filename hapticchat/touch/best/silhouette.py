@@ -156,6 +156,9 @@ class SilhouetteParams:
     side_ratio: float = 0.1         # above its end and narrower than this share of it, is no
     #                                 mirror (0 rows: none dropped)
     speck_px: int = 3               # changed runs shorter than this along a row are noise
+    strip_rows: int = 10            # alone in its rows this many rows, in the same columns,
+    strip_px: int = 12              # a run this wide that stood beside the finger above is
+    #                                 no finger (0 rows: none cleared)
     cross_full_ratio: float = 0.85  # the finger is at least this share of its crossing wide
     border_gap_ratio: float = 0.75  # a tip at the border: its mirror returns this many
     #                                 crossing widths below it at most
@@ -865,7 +868,56 @@ def _silhouette(seen: _Changes, params: SilhouetteParams) -> tuple[np.ndarray, n
                                 params.middle_share)
     if params.side_rows > 0:
         on = _without_side_pieces(on, params)
+    if params.strip_rows > 0:
+        on = _without_strips(on, params)
     return on, _without_specks(on, params.speck_px)
+
+
+def _runs(row: np.ndarray) -> np.ndarray:
+    """(k, 2) the first and last columns of each run of set pixels in a (bool) row."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[False], row, [False]]).astype(np.int8)))
+    runs: np.ndarray = edges.reshape(-1, 2) - np.array([0, 1])
+    return runs
+
+
+def _without_strips(on: np.ndarray, params: SilhouetteParams) -> np.ndarray:
+    """`on` without the rows where it is only a strip that stood beside the finger above.
+
+    A line a few pixels wide (of prediction error, or a band's fill) can run beside the cap and
+    on under its end, the only change there for many rows (laptop user 3 on chat-1, seed 9's
+    frame 825: 8 px for 18 rows under the cap; the waist was taken at the line's end, 14.2 mm
+    low). A cap narrows to its end and a mirror widens from it; neither keeps the same columns
+    that long, nor begins beside another run of the finger. Rows of one run of at most
+    `strip_px`, within a pixel of the same columns for at least `strip_rows` rows, whose
+    columns the row above holds apart from the rest of the finger (an unchanged gap between),
+    are cleared."""
+    count = on.sum(axis=1)
+    # A row is one run when its first and last set columns span just its count.
+    first = np.argmax(on, axis=1)
+    last = on.shape[1] - 1 - np.argmax(on[:, ::-1], axis=1)
+    single = ((count > 0) & (count <= params.strip_px) & (last - first + 1 == count)).tolist()
+    first_u, last_u = first.tolist(), last.tolist()
+    kept = on
+    n = on.shape[0]
+    r = 1
+    while r < n:
+        if not single[r]:
+            r += 1
+            continue
+        a, b = first_u[r], last_u[r]
+        end = r + 1
+        while end < n and single[end] and abs(first_u[end] - a) <= 1 and \
+                abs(last_u[end] - b) <= 1:
+            end += 1
+        if end - r >= params.strip_rows:
+            above = _runs(on[r - 1])
+            beside = [run for run in above if run[0] <= a + 1 and run[1] >= b - 1]
+            if len(above) >= 2 and beside and beside[0][1] - beside[0][0] <= b - a + 2:
+                if kept is on:
+                    kept = on.copy()
+                kept[r:end] = False
+        r = end
+    return kept
 
 
 def _without_side_pieces(on: np.ndarray, params: SilhouetteParams) -> np.ndarray:
