@@ -1057,7 +1057,7 @@ def _fill_hidden_bands(on: np.ndarray, region: np.ndarray, empty: np.ndarray,
     cols = np.flatnonzero(np.count_nonzero(edges, axis=0) >= 2)
     if cols.size == 0:
         return on
-    picked = region[:, cols]
+    picked = region.take(cols, axis=1)     # C order: cv2 copies a strided one slowly
     seen = np.concatenate([picked[:1], picked, picked[-1:]])
     step_seen = cv2.dilate(_vertical_step(seen), np.ones((2 * s + 1, 1), np.uint8))
     hidden = edges[:, cols] & (step_seen <= params.edge_keep * step_pred[:, cols])
