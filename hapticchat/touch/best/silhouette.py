@@ -30,8 +30,10 @@ far, so such pixels ending in a cap under the tip found are the cap (`_covered_e
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
+from typing import Any
 
 import cv2
 import numpy as np
@@ -294,7 +296,7 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
             # seed 13's frame 899: 2.4 rows; without its line the neck below was taken, 12.4
             # mm low).
             again = _tip_at(on, counts, waist, full, lo,
-                            replace(params, refine_down_px=params.soft_down_px))
+                            _varied(params, "refine_down_px", params.soft_down_px))
             if again is not None and again.fitted:
                 tip = again
                 ratio = _ratio(tip, start_row, width_ratio)
@@ -313,6 +315,25 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
         if ratio <= params.soft_width_ratio and (aside is None or off < aside[0]):
             aside = off, waist, tip
     return None if aside is None else (aside[1], aside[2])
+
+
+def _median(values: np.ndarray) -> float:
+    """`np.median` of `values` (at least one, none NaN): the same value, at half its cost or
+    less on the few hundred values of a region (its checks and reshaping dominate there)."""
+    flat = values.ravel()
+    k = flat.size // 2
+    if flat.size % 2:
+        return float(np.partition(flat, k)[k])
+    # np.median's own mean of the two middle values, for the same rounding.
+    return float(np.mean(np.partition(flat, (k - 1, k))[k - 1: k + 1]))
+
+
+@functools.lru_cache(maxsize=16)
+def _varied(params: SilhouetteParams, field: str, value: float) -> SilhouetteParams:
+    """`params` with one field set to `value`, made once (`replace` costs 60 µs: it builds
+    every field again, on every finger)."""
+    changes: dict[str, Any] = {field: value}
+    return replace(params, **changes)
 
 
 def _ratio(tip: _Tip, start_row: int, width_ratio: WidthRatio | None) -> float:
@@ -398,7 +419,7 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     clean = _without_specks(grown, params.speck_px)
     smooth = _smooth_widths(clean)      # the faint silhouette's widths, for the tests below
     deeper = _first_waist(grown, grown.sum(axis=1).astype(np.float64), clean, full, lo,
-                          start_row, replace(params, waist_ratio=params.faint_waist_ratio),
+                          start_row, _varied(params, "waist_ratio", params.faint_waist_ratio),
                           width_ratio)
     tip = found[1]
     ratio = _ratio(tip, start_row, width_ratio)
@@ -540,7 +561,7 @@ def _under_hidden_band(seen: _Changes, on: np.ndarray, clean: np.ndarray,
     if rows is None:
         return found
     cols = np.flatnonzero(fill[rows].any(axis=0))
-    band_end = int(np.median(_run_ends(fill[rows.start:, cols]))) + rows.start
+    band_end = int(_median(_run_ends(fill[rows.start:, cols]))) + rows.start
     top = band_end + 1
     # The widths from the fill's end on (its last row's real width, not a zero, in the mean).
     smooth = _smooth_widths(clean[band_end:])[1:]
@@ -716,7 +737,7 @@ def _noise_beside(image: np.ndarray, expect: ExpectFn, columns: tuple[int, int],
         u0, u1 = max(u0, 0), min(u1, width)
         if u1 - u0 >= 4 and v1 - v0 >= 8:      # else too little of it to measure
             sides.append(change_map(image, expect, v0, v1, u0, u1, params.shift_px).ravel())
-    return float(np.median(np.concatenate(sides))) if sides else None
+    return _median(np.concatenate(sides)) if sides else None
 
 
 def _border_tip(on: np.ndarray, counts: np.ndarray, tall: int, cross: int, lo: int,
@@ -736,7 +757,7 @@ def _border_tip(on: np.ndarray, counts: np.ndarray, tall: int, cross: int, lo: i
         return None
     cols = np.arange(on.shape[1])
     centres = (on[:end] * cols).sum(axis=1)[n > 0] / n[n > 0]
-    return SilhouetteTip(lo + float(np.median(centres)), start_row + end + 0.5, float(cross),
+    return SilhouetteTip(lo + _median(centres), start_row + end + 0.5, float(cross),
                          None, end)
 
 
@@ -762,7 +783,7 @@ def _tip_at(on: np.ndarray, counts: np.ndarray, waist: int, full: float, lo: int
         rows[: max(rows.size - 7, 0)] = False       # the cap's lowest rows
     if not rows.any():
         return None
-    tip_u = lo + float(np.median((inside[rows] * cols).sum(axis=1) / n[rows]))
+    tip_u = lo + _median((inside[rows] * cols).sum(axis=1) / n[rows])
     width = _width_above(on[max(waist - 40, 0): max(waist - 8, 1)], tip_u - lo, full,
                          params.bridge_px)
     tip_v = float(waist) + 0.5 if fitted is None else fitted
@@ -1101,13 +1122,13 @@ def _width_above(rows: np.ndarray, centre: float, full: float, bridge_px: int) -
         # not end its width.
         rows = cv2.morphologyEx(rows.astype(np.uint8), cv2.MORPH_CLOSE,
                                 np.ones((1, bridge_px), np.uint8)).astype(bool)
-    c = int(np.clip(round(centre), 0, rows.shape[1] - 1))
+    c = min(max(round(centre), 0), rows.shape[1] - 1)
     left, right = rows[:, c::-1], rows[:, c:]
     run_left = np.where(left.all(axis=1), left.shape[1], np.argmin(left, axis=1))
     run_right = np.where(right.all(axis=1), right.shape[1], np.argmin(right, axis=1))
     widths = (run_left + run_right - 1)[rows[:, c]]
     # Rows where the tip column is unchanged (content alike behind the finger) say nothing.
-    return float(np.median(widths)) if widths.size else full
+    return _median(widths) if widths.size else full
 
 
 def _waists(smooth: np.ndarray, full: float,
@@ -1224,8 +1245,8 @@ def _mirror_contrast(image: np.ndarray, expect: ExpectFn, tip_u: float, tip_v: f
     beside = np.concatenate([side.ravel() for side in sides])
     if u1 <= u0 or beside.size < rows:
         return None
-    under = float(np.median(change[:, u0:u1]))
-    return under / max(float(np.median(beside)), params.noise_floor)
+    under = _median(change[:, u0:u1])
+    return under / max(_median(beside), params.noise_floor)
 
 
 def _refine(counts: np.ndarray, waist: int, full: float,
