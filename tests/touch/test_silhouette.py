@@ -18,6 +18,7 @@ from hapticchat.touch.best.silhouette import (
     _fill_holes,
     _fill_middle_holes,
     _first_waist,
+    _median,
     _refine,
     _silhouette,
     _Tip,
@@ -582,6 +583,14 @@ def test_only_thin_pieces_begun_beside_the_finger_are_dropped_and_only_below_its
     dropped = on & ~kept
     assert dropped[50:100, 2:5].all() and not dropped[:, 5:].any()
     assert not dropped[:50].any()
+
+
+def test_the_median_is_numpys_to_the_bit() -> None:
+    rng = np.random.default_rng(5)
+    for size in (1, 2, 3, 10, 11, 257, 1000):
+        for values in (rng.random(size, np.float32) * 50, rng.integers(0, 90, size),
+                       rng.random((size, 3)), np.full(size, 7.25, np.float32)):
+            assert _median(values) == float(np.median(values)), (size, values.dtype)
 
 
 def test_a_strip_beside_the_cap_running_on_under_it_does_not_carry_the_tip_down() -> None:
