@@ -628,7 +628,7 @@ def test_only_strips_that_stood_apart_beside_the_finger_are_cleared() -> None:
     assert np.array_equal(_without_strips(short, SilhouetteParams()), short)
     mirror = stem.copy()
     mirror[50:70, 27:33] = False
-    for k in range(20):                 # widening a px a side each row
+    for k in range(20):                 # widening a px a side every second row
         mirror[50 + k, 29 - k // 2: 31 + k // 2] = True
     assert np.array_equal(_without_strips(mirror, SilhouetteParams()), mirror)
 

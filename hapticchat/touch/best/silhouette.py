@@ -318,8 +318,8 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
 
 
 def _median(values: np.ndarray) -> float:
-    """`np.median` of `values` (at least one, none NaN): the same value, at half its cost or
-    less on the few hundred values of a region (its checks and reshaping dominate there)."""
+    """`np.median` of `values` (at least one, none NaN): the same value, at half to two thirds
+    of its cost on the few hundred values of a region (its checks dominate there)."""
     flat = values.ravel()
     k = flat.size // 2
     if flat.size % 2:
