@@ -12,6 +12,7 @@ from hapticchat.touch.best.silhouette import (
     SilhouetteParams,
     SilhouetteTip,
     WidthRatio,
+    _cap_after_gap,
     _Changes,
     _dim_waist,
     _faint_waist,
@@ -631,6 +632,51 @@ def test_only_strips_that_stood_apart_beside_the_finger_are_cleared() -> None:
     for k in range(20):                 # widening a px a side every second row
         mirror[50 + k, 29 - k // 2: 31 + k // 2] = True
     assert np.array_equal(_without_strips(mirror, SilhouetteParams()), mirror)
+
+
+def finger_back_under_a_gap(gap_rows: int, lower_cap: bool) -> np.ndarray:
+    """A silhouette drawn directly (220 × 80): a finger 60 px wide whose round cap (radius 30)
+    seems to end at row 80, as if hidden from there on, `gap_rows` rows with a 10 px stub,
+    then the finger back at its width down to row 160 and its round cap ending at row 190
+    (or cut off flat there, `lower_cap` False)."""
+    on = np.zeros((220, 80), bool)
+    cap = np.zeros(on.shape, np.uint8)
+    cv2.circle(cap, (39, 50), 30, 1, -1)
+    on[:50, 10:70] = True
+    on[50:81] |= cap[50:81] > 0
+    back = 81 + gap_rows
+    on[81:back, 35:45] = True
+    lower = np.zeros(on.shape, np.uint8)
+    cv2.circle(lower, (39, 160), 30, 1, -1)
+    on[back:160, 10:70] = True
+    if lower_cap:
+        on[160:191] |= lower[160:191] > 0
+    else:
+        on[160:191, 10:70] = True
+    return on
+
+
+def test_a_finger_back_under_a_gap_below_its_waist_ends_at_its_own_cap() -> None:
+    """Where the finger's middle matches content of its colour for many rows (desktop user 0
+    on chat-3), its first waist has a line, but the finger comes back under it at its full
+    width and ends in a round cap as wide as a touching finger: that cap is the tip. Not
+    under a gap of a few rows, nor where the lower piece ends without a cap's line, nor where
+    it looks far narrower than a touching finger."""
+    params = SilhouetteParams()
+
+    def tip_of(on: np.ndarray, width_ratio: WidthRatio = touching_60px) -> tuple[int, _Tip]:
+        counts = on.sum(axis=1).astype(np.float64)
+        found = _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0,
+                             params, width_ratio)
+        assert found is not None and found[1].fitted and found[1].v < 85.0, found
+        return _cap_after_gap(on, counts, found, 0, 0, 215, params, width_ratio)
+
+    waist, tip = tip_of(finger_back_under_a_gap(30, True))
+    assert tip.fitted and abs(tip.v - 190.5) <= 2.0 and waist >= 185, (waist, tip)
+    for on, width_ratio in ((finger_back_under_a_gap(6, True), touching_60px),
+                            (finger_back_under_a_gap(30, False), touching_60px),
+                            (finger_back_under_a_gap(30, True), touching_100px)):
+        assert tip_of(on, width_ratio)[1].v < 85.0
 
 
 def test_changes_extended_chunk_by_chunk_are_those_made_at_once() -> None:

@@ -158,6 +158,9 @@ class SilhouetteParams:
     side_ratio: float = 0.1         # above its end and narrower than this share of it, is no
     #                                 mirror (0 rows: none dropped)
     speck_px: int = 3               # changed runs shorter than this along a row are noise
+    return_gap_rows: int = 10       # a finger back, under this many rows of a gap under its
+    return_ratio: float = 0.75      # waist, at this share of its width and ending in a cap
+    #                                 that looks a touching finger wide, is its tip (0 rows: no)
     strip_rows: int = 10            # alone in its rows this many rows, in the same columns,
     strip_px: int = 12              # a run this wide that stood beside the finger above is
     #                                 no finger (0 rows: none cleared)
@@ -255,6 +258,8 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
     if black is not None and width_ratio is not None and params.covered_level > 0:
         found = _covered_end(image, expect, black, seen, on, found, lo, hi, start_row,
                              params, width_ratio)
+    if params.return_gap_rows > 0 and width_ratio is not None and ended is not None:
+        found = _cap_after_gap(on, counts, found, lo, start_row, ended, params, width_ratio)
     waist, tip = found
     contrast = _mirror_contrast(image, expect, tip.u, start_row + tip.v, tip.width, params)
     return SilhouetteTip(tip.u, start_row + tip.v, tip.width, contrast, waist)
@@ -646,6 +651,40 @@ def _covered_end(image: np.ndarray, expect: ExpectFn, black: BlackFn, seen: _Cha
     if not params.covered_ratio_lo <= ratio <= params.covered_ratio_hi:
         return found
     return bottom, _Tip(end_u, fitted, width, True)
+
+
+def _cap_after_gap(on: np.ndarray, counts: np.ndarray, found: tuple[int, _Tip], lo: int,
+                   start_row: int, ended: int, params: SilhouetteParams,
+                   width_ratio: WidthRatio) -> tuple[int, _Tip]:
+    """`found`, or the cap of the finger where it comes back under a gap below that waist.
+
+    Where the finger's middle matches content of its colour for many rows, the silhouette
+    narrows there as at a cap, with a w² line (desktop user 0 on chat-3, seed 17's frame 258:
+    27 rows, the tip taken 70 rows high, 38 mm off). A touching tip's mirror begins at the tip
+    and no mirror ends in a cap pointing down: where, after `return_gap_rows` rows narrower
+    than `waist_ratio` of the finger's width, the silhouette is back at `return_ratio` of it
+    and its last rows (`ended`: the silhouette's end) are a cap with a line that looks a
+    touching finger wide (`covered_ratio_lo`..`covered_ratio_hi`), that cap is the tip."""
+    waist, tip = found
+    if not tip.fitted or waist + 1 >= ended:
+        return found
+    below = counts[waist + 1: ended]
+    wide = np.flatnonzero(below >= params.return_ratio * tip.width)
+    if wide.size == 0:
+        return found
+    back = waist + 1 + int(wide[0])
+    if np.count_nonzero(counts[waist + 1: back] < params.waist_ratio * tip.width) < \
+            params.return_gap_rows:
+        return found
+    end = back + int(np.flatnonzero(counts[back: ended])[-1])
+    width = float(counts[back: end + 1].max())
+    lower = _tip_at(on, counts, end, width, lo, params)
+    if lower is None or not lower.fitted:
+        return found
+    ratio = _ratio(lower, start_row, width_ratio)
+    if not params.covered_ratio_lo <= ratio <= params.covered_ratio_hi:
+        return found
+    return end, lower
 
 
 def _darker(seen: _Changes, black: BlackFn, height: int, r0: int, r1: int, lo: int,
