@@ -139,6 +139,14 @@ def test_content_of_the_finger_colour_shaped_like_its_cap_is_filled_by_its_hidde
 HOLE_TIP_ROW = 200
 
 
+def tips_with_and_without(screen: np.ndarray, image: np.ndarray, without: SilhouetteParams,
+                          ) -> tuple[SilhouetteTip | None, SilhouetteTip | None]:
+    """The tips of the finger crossing the border in `image` (over `screen`, predicted
+    exactly): with the default parameters and with `without`."""
+    return (silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams()),
+            silhouette_tip(image, exact(screen), LEFT, RIGHT, START, without))
+
+
 def tips_with_hole(hole: list[list[float]], without: SilhouetteParams,
                    ) -> tuple[SilhouetteTip | None, SilhouetteTip | None]:
     """The tips of a finger ending at `HOLE_TIP_ROW` over a dark screen, with the polygon
@@ -146,8 +154,7 @@ def tips_with_hole(hole: list[list[float]], without: SilhouetteParams,
     screen = flat_screen((40, 40, 40))
     image = scene(screen, HOLE_TIP_ROW)
     cv2.fillPoly(image, [np.array(hole, np.int32)], (40, 40, 40))
-    return (silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams()),
-            silhouette_tip(image, exact(screen), LEFT, RIGHT, START, without))
+    return tips_with_and_without(screen, image, without)
 
 
 def test_a_hole_in_the_finger_where_it_matches_the_screen_is_no_cap() -> None:
@@ -560,11 +567,9 @@ def dark_cap_with_a_line_beside_it() -> tuple[np.ndarray, np.ndarray]:
 
 def test_a_thin_line_beside_the_cap_running_on_under_it_does_not_carry_the_tip_down() -> None:
     screen, image = dark_cap_with_a_line_beside_it()
-    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    found, kept = tips_with_and_without(screen, image, SilhouetteParams(side_rows=0))
     assert found is not None and abs(found.tip_v_px - 150.5) <= 2.0, found
     # The line thins out downwards: kept, its lowest rows are the waist.
-    kept = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
-                          SilhouetteParams(side_rows=0))
     assert kept is not None and kept.tip_v_px > 180.0, kept
 
 
@@ -602,10 +607,8 @@ def test_a_strip_beside_the_cap_running_on_under_it_does_not_carry_the_tip_down(
     screen = flat_screen((40, 40, 40))
     image = scene(screen, 150, mirror_share=0.0)
     image[100:173, 122:130] = (90, 90, 90)
-    found = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams())
+    found, kept = tips_with_and_without(screen, image, SilhouetteParams(strip_rows=0))
     assert found is not None and abs(found.tip_v_px - 150.5) <= 2.0, found
-    kept = silhouette_tip(image, exact(screen), LEFT, RIGHT, START,
-                          SilhouetteParams(strip_rows=0))
     assert kept is not None and kept.tip_v_px > 165.0, kept
 
 
