@@ -140,11 +140,13 @@ HOLE_TIP_ROW = 200
 
 
 def tips_with_and_without(screen: np.ndarray, image: np.ndarray, without: SilhouetteParams,
+                          width_ratio: WidthRatio | None = None,
                           ) -> tuple[SilhouetteTip | None, SilhouetteTip | None]:
     """The tips of the finger crossing the border in `image` (over `screen`, predicted
     exactly): with the default parameters and with `without`."""
-    return (silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams()),
-            silhouette_tip(image, exact(screen), LEFT, RIGHT, START, without))
+    return (silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
+                           width_ratio),
+            silhouette_tip(image, exact(screen), LEFT, RIGHT, START, without, width_ratio))
 
 
 def tips_with_hole(hole: list[list[float]], without: SilhouetteParams,
@@ -680,6 +682,55 @@ def test_a_finger_back_under_a_gap_below_its_waist_ends_at_its_own_cap() -> None
                             (finger_back_under_a_gap(30, False), touching_60px),
                             (finger_back_under_a_gap(30, True), touching_100px)):
         assert tip_of(on, width_ratio)[1].v < 85.0
+
+
+RIM_TIP_ROW = 180
+
+
+def rim_scene(rim: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(screen, frame): a finger whose cap ends at `RIM_TIP_ROW`, over a dark screen down to
+    row 137 and a disc of it round (CENTRE, 137), the finger's colour elsewhere: the finger
+    shows as a round cap ending at row 167. With `rim`, its edge (3–4 px) is 14 darker than the
+    skin all the way down, as a light finger's rim is over content of its colour."""
+    screen = flat_screen(SKIN)
+    screen[:137] = (40, 40, 40)
+    disc = np.zeros((HEIGHT, WIDTH), np.uint8)
+    cv2.circle(disc, (int(CENTRE), 137), RADIUS, 255, -1)
+    screen[disc > 0] = (40, 40, 40)
+    image = scene(screen, RIM_TIP_ROW)
+    if rim:
+        edge = np.zeros((HEIGHT, WIDTH), np.uint8)
+        cv2.circle(edge, (int(CENTRE), RIM_TIP_ROW - RADIUS), RADIUS, 255, 6)
+        edge[: RIM_TIP_ROW - RADIUS] = 0
+        edge[100: RIM_TIP_ROW - RADIUS, LEFT: LEFT + 4] = 255
+        edge[100: RIM_TIP_ROW - RADIUS, RIGHT - 3: RIGHT + 1] = 255
+        image[(edge > 0) & (finger_mask(RIM_TIP_ROW) > 0)] = (106, 136, 186)
+    return screen, image
+
+
+def narrowing(u: float, v: float, width: float) -> float:
+    """A touching finger looks 60 px wide at `RIM_TIP_ROW`, narrower above (as the fourth
+    power of the row): a tip at row 167 that wide looks 1.35 touching fingers wide."""
+    return width / (60.0 * (v / RIM_TIP_ROW) ** 4)
+
+
+def test_a_cap_lost_in_content_of_its_colour_ends_where_its_rim_does() -> None:
+    """A light finger over content of its colour (desktop user 0 on chat-1's skin band) shows
+    its cap's upper rows only, ending in a round cap at row 167 where it looks 1.35 touching
+    fingers wide, and its rim curving in under that to the real tip: the rim's w² line ends
+    the cap. Without the rim, without the rim step (`rim_ratio` 0), or where the first tip
+    looks as wide as a touching finger, the first tip is kept."""
+    screen, image = rim_scene(True)
+    found, first = tips_with_and_without(screen, image, SilhouetteParams(rim_ratio=0.0),
+                                         narrowing)
+    assert found is not None and abs(found.tip_v_px - (RIM_TIP_ROW + 0.5)) <= 1.5, found
+    assert abs(found.tip_u_px - CENTRE) <= 1.5, found
+    assert first is not None and first.tip_v_px < 170.0, first
+    for screen, image, width_ratio in ((*rim_scene(False), narrowing),
+                                       (*rim_scene(True), as_wide_as_touching)):
+        kept = silhouette_tip(image, exact(screen), LEFT, RIGHT, START, SilhouetteParams(),
+                              width_ratio)
+        assert kept is not None and kept.tip_v_px < 170.0, kept
 
 
 def test_changes_extended_chunk_by_chunk_are_those_made_at_once() -> None:

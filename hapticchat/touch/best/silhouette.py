@@ -161,6 +161,11 @@ class SilhouetteParams:
     return_gap_rows: int = 10       # a finger back, under this many rows of a gap under its
     return_ratio: float = 0.75      # waist, at this share of its width and ending in a cap
     #                                 that looks a touching finger wide, is its tip (0 rows: no)
+    rim_ratio: float = 1.3          # a fitted tip where the finger looks this many touching
+    rim_rows: int = 8               # fingers wide, with a rim of change running on this many
+    rim_step_px: int = 4            # rows under it, moving in by at most this many px a row,
+    rim_reach_px: float = 8.0       # gives way to the end of that rim's w² line, this far
+    #                                 under the rim's last row at most (0 ratio: never)
     strip_rows: int = 10            # alone in its rows this many rows, in the same columns,
     strip_px: int = 12              # a run this wide that stood beside the finger above is
     #                                 no finger (0 rows: none cleared)
@@ -260,6 +265,8 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
                              params, width_ratio)
     if params.return_gap_rows > 0 and width_ratio is not None and ended is not None:
         found = _cap_after_gap(on, counts, found, lo, start_row, ended, params, width_ratio)
+    if params.rim_ratio > 0 and width_ratio is not None:
+        found = _rim_end(seen, counts, found, lo, start_row, params, width_ratio)
     waist, tip = found
     contrast = _mirror_contrast(image, expect, tip.u, start_row + tip.v, tip.width, params)
     return SilhouetteTip(tip.u, start_row + tip.v, tip.width, contrast, waist)
@@ -685,6 +692,102 @@ def _cap_after_gap(on: np.ndarray, counts: np.ndarray, found: tuple[int, _Tip], 
     if not params.covered_ratio_lo <= ratio <= params.covered_ratio_hi:
         return found
     return end, lower
+
+
+def _rim_end(seen: _Changes, counts: np.ndarray, found: tuple[int, _Tip], lo: int,
+             start_row: int, params: SilhouetteParams,
+             width_ratio: WidthRatio) -> tuple[int, _Tip]:
+    """`found`, or the end of the cap's rim where it runs on, curving in, under that tip.
+
+    A light finger over content of its colour (desktop user 0 on chat-1's skin band, seeds 5
+    and 20: its cap's last 20 rows change the view by 3–7, under every level) shows only its
+    rim, a line of change 8–15 along its edge; the silhouette narrows above, with a w² line,
+    and the finger looks 1.4 touching fingers wide at that tip, too wide for it.
+
+    From the last row as wide as `fit_hi` of the finger, each side's outermost pixel changed
+    by `faint_level` is followed down (`_rim_trace`): at most `rim_step_px` in a row and one
+    out, a row's gap allowed; under the tip it must keep moving in (4 rows without it end the
+    rim: a mirror widens or runs straight). A rim followed `rim_rows` under the tip, moving
+    in there at least as fast as over the tip's last `rim_rows` rows (a cap's edge curves in
+    ever faster to its end; the edge of a mirror's neck or of a shadow under a tip found
+    right slows: laptop frames 371 and 1180 of seeds 20 and 5, tips 2 mm off, went 7 mm low
+    without this test), gives the finger's axis (half its width in from where the rim began,
+    or midway between two) and the cap's chord widths. Their w² line ends the cap: taken when
+    it ends within `rim_reach_px` under the rim's last row and the finger looks a touching one
+    wide there (`covered_ratio_lo`..`covered_ratio_hi`)."""
+    tip = found[1]
+    if not tip.fitted or _ratio(tip, start_row, width_ratio) < params.rim_ratio:
+        return found
+    change = seen.change
+    t0 = int(np.ceil(tip.v))
+    wide = np.flatnonzero(counts[:t0] >= params.fit_hi * tip.width)
+    if wide.size == 0:
+        return found
+    first = int(wide[-1])
+    out = np.flatnonzero(change[first] >= params.faint_level)
+    if out.size == 0:
+        return found
+    traces: list[tuple[int, int, list[tuple[int, int]]]] = []
+    for side in (1, -1):
+        start = int(out[-1] if side > 0 else out[0])
+        trace = _rim_trace(change, first, start, side, t0, params)
+        if trace and trace[-1][0] - t0 >= params.rim_rows and \
+                _rim_speed(trace, t0, trace[-1][0]) >= \
+                _rim_speed(trace, t0 - params.rim_rows, t0):
+            traces.append((side, start, trace))
+    if not traces:
+        return found
+    if len(traces) == 2:
+        axis = (traces[0][1] + traces[1][1]) / 2.0
+    else:
+        side, start, _ = traces[0]
+        axis = start - side * tip.width / 2.0
+    points = np.array([p for _, _, trace in traces for p in trace], np.float64)
+    w = 2.0 * np.abs(points[:, 1] - axis)
+    use = (w >= params.fit_lo * tip.width) & (w <= params.fit_hi * tip.width)
+    if use.sum() < 3:
+        return found
+    end = _line_zero(points[use, 0], w[use])
+    last = float(points[:, 0].max())
+    if end is None or not last - params.run_slack_px <= end <= last + params.rim_reach_px:
+        return found
+    lower = _Tip(lo + axis, end, tip.width, True)
+    ratio = _ratio(lower, start_row, width_ratio)
+    if not params.covered_ratio_lo <= ratio <= params.covered_ratio_hi:
+        return found
+    return int(last), lower
+
+
+def _rim_speed(trace: list[tuple[int, int]], after: int, until: int) -> float:
+    """Pixels a row the rim moved in over its rows after `after` up to `until` (0: none)."""
+    rows = [(row, x) for row, x in trace if after < row <= until]
+    if len(rows) < 2:
+        return 0.0
+    return abs(rows[-1][1] - rows[0][1]) / (rows[-1][0] - rows[0][0])
+
+
+def _rim_trace(change: np.ndarray, first: int, start: int, side: int, t0: int,
+               params: SilhouetteParams) -> list[tuple[int, int]]:
+    """(row, column) of a rim from column `start` of row `first` down (`side` 1: the right
+    rim, moving left; −1: the left), as `_rim_end` follows it."""
+    x, missed = start, 0
+    trace: list[tuple[int, int]] = []
+    for row in range(first + 1, change.shape[0]):
+        a = max(x - params.rim_step_px if side > 0 else x - 1, 0)
+        b = min(x + 1 if side > 0 else x + params.rim_step_px, change.shape[1] - 1)
+        hit = np.flatnonzero(change[row, a: b + 1] >= params.faint_level)
+        if hit.size == 0:
+            missed += 1
+            if missed > 1:
+                break
+            continue
+        missed = 0
+        x = a + int(hit[-1] if side > 0 else hit[0])
+        trace.append((row, x))
+        if row > t0 and len(trace) > 4 and side * (trace[-5][1] - x) < 1:
+            del trace[-4:]          # the rim stopped curving in four rows ago
+            break
+    return trace
 
 
 def _darker(seen: _Changes, black: BlackFn, height: int, r0: int, r1: int, lo: int,
