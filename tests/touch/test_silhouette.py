@@ -674,7 +674,7 @@ def test_a_finger_back_under_a_gap_below_its_waist_ends_at_its_own_cap() -> None
         found = _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0,
                              params, width_ratio)
         assert found is not None and found[1].fitted and found[1].v < 85.0, found
-        return _cap_after_gap(on, counts, found, 0, 0, 215, params, width_ratio)
+        return _cap_after_gap(on, counts, found, 0, 0, 215, params, 60.0, width_ratio)
 
     waist, tip = tip_of(finger_back_under_a_gap(30, True))
     assert tip.fitted and abs(tip.v - 190.5) <= 2.0 and waist >= 185, (waist, tip)
@@ -682,6 +682,36 @@ def test_a_finger_back_under_a_gap_below_its_waist_ends_at_its_own_cap() -> None
                             (finger_back_under_a_gap(30, False), touching_60px),
                             (finger_back_under_a_gap(30, True), touching_100px)):
         assert tip_of(on, width_ratio)[1].v < 85.0
+
+
+def test_a_finger_back_under_a_neck_below_a_waist_without_a_line_ends_at_its_own_cap() -> None:
+    """A waist without a w² line at row 50 where a piece of change beside the finger narrows
+    away (laptop user 5 on chat-1): the border crossing is 100 px wide, the finger 60, the
+    neck under the waist 30 px for 6 rows, then the finger back at its width down to its
+    round cap ending at row 190, as wide as a touching finger: that cap is the tip. The neck
+    is measured against the crossing: with a crossing as wide as the finger (60 px) it is no
+    gap. Kept also: a neck of 3 rows, or with `return_neck_rows` 0."""
+    def neck(rows: int) -> np.ndarray:
+        on = np.zeros((220, 80), bool)
+        on[:50, 10:70] = True
+        on[50: 50 + rows, 25:55] = True
+        on[50 + rows: 160, 10:70] = True
+        cap = np.zeros(on.shape, np.uint8)
+        cv2.circle(cap, (39, 160), 30, 1, -1)
+        on[160:191] |= cap[160:191] > 0
+        return on
+
+    def tip_of(on: np.ndarray, crossing: float, neck_rows: int = 5) -> _Tip:
+        first = (50, _Tip(39.5, 50.5, 60.0, False))
+        return _cap_after_gap(on, on.sum(axis=1).astype(np.float64), first, 0, 0, 215,
+                              SilhouetteParams(return_neck_rows=neck_rows), crossing,
+                              touching_60px)[1]
+
+    found = tip_of(neck(6), 100.0)
+    assert found.fitted and abs(found.v - 190.5) <= 2.0, found
+    for kept in (tip_of(neck(6), 60.0), tip_of(neck(3), 100.0),
+                 tip_of(neck(6), 100.0, neck_rows=0)):
+        assert kept.v == 50.5, kept
 
 
 RIM_TIP_ROW = 180

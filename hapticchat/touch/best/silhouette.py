@@ -161,6 +161,8 @@ class SilhouetteParams:
     return_gap_rows: int = 10       # a finger back, under this many rows of a gap under its
     return_ratio: float = 0.75      # waist, at this share of its width and ending in a cap
     #                                 that looks a touching finger wide, is its tip (0 rows: no)
+    return_neck_rows: int = 5       # ... or under a waist without a w² line, this many rows
+    #                                 narrower than `waist_ratio` of the crossing (0: none)
     rim_ratio: float = 1.3          # a fitted tip where the finger looks this many touching
     rim_rows: int = 8               # fingers wide, with a rim of change running on this many
     rim_step_px: int = 4            # rows under it, moving in by at most this many px a row,
@@ -264,7 +266,7 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
         found = _covered_end(image, expect, black, seen, on, found, lo, hi, start_row,
                              params, width_ratio)
     if params.return_gap_rows > 0 and width_ratio is not None and ended is not None:
-        found = _cap_after_gap(on, counts, found, lo, start_row, ended, params, width_ratio)
+        found = _cap_after_gap(on, counts, found, lo, start_row, ended, params, full, width_ratio)
     if params.rim_ratio > 0 and width_ratio is not None:
         found = _rim_end(seen, counts, found, lo, start_row, params, width_ratio)
     waist, tip = found
@@ -661,7 +663,7 @@ def _covered_end(image: np.ndarray, expect: ExpectFn, black: BlackFn, seen: _Cha
 
 
 def _cap_after_gap(on: np.ndarray, counts: np.ndarray, found: tuple[int, _Tip], lo: int,
-                   start_row: int, ended: int, params: SilhouetteParams,
+                   start_row: int, ended: int, params: SilhouetteParams, full: float,
                    width_ratio: WidthRatio) -> tuple[int, _Tip]:
     """`found`, or the cap of the finger where it comes back under a gap below that waist.
 
@@ -671,17 +673,24 @@ def _cap_after_gap(on: np.ndarray, counts: np.ndarray, found: tuple[int, _Tip], 
     and no mirror ends in a cap pointing down: where, after `return_gap_rows` rows narrower
     than `waist_ratio` of the finger's width, the silhouette is back at `return_ratio` of it
     and its last rows (`ended`: the silhouette's end) are a cap with a line that looks a
-    touching finger wide (`covered_ratio_lo`..`covered_ratio_hi`), that cap is the tip."""
+    touching finger wide (`covered_ratio_lo`..`covered_ratio_hi`), that cap is the tip.
+    Under a waist without a line the gap is `return_neck_rows` rows narrower than
+    `waist_ratio` of `full`, the border crossing's width."""
     waist, tip = found
-    if not tip.fitted or waist + 1 >= ended:
+    if waist + 1 >= ended or (not tip.fitted and params.return_neck_rows <= 0):
         return found
     below = counts[waist + 1: ended]
     wide = np.flatnonzero(below >= params.return_ratio * tip.width)
     if wide.size == 0:
         return found
     back = waist + 1 + int(wide[0])
-    if np.count_nonzero(counts[waist + 1: back] < params.waist_ratio * tip.width) < \
-            params.return_gap_rows:
+    # Under a waist without a line the gap is measured against the border crossing: a piece
+    # of change beside the finger that narrows away makes such a waist (laptop user 5 on
+    # chat-1, seed 23's frame 969: a crossing 172 px wide, the finger 114, the neck 54–67 px
+    # for 7 rows, the tip taken 83 rows high, 55.7 mm).
+    narrow = params.waist_ratio * (tip.width if tip.fitted else full)
+    rows = params.return_gap_rows if tip.fitted else params.return_neck_rows
+    if np.count_nonzero(counts[waist + 1: back] < narrow) < rows:
         return found
     end = back + int(np.flatnonzero(counts[back: ended])[-1])
     width = float(counts[back: end + 1].max())
