@@ -355,6 +355,14 @@ def _ratio(tip: _Tip, start_row: int, width_ratio: WidthRatio | None) -> float:
     return 1.0 if width_ratio is None else width_ratio(tip.u, start_row + tip.v, tip.width)
 
 
+def _touching_wide(tip: _Tip, start_row: int, params: SilhouetteParams,
+                   width_ratio: WidthRatio) -> bool:
+    """Whether the finger looks `covered_ratio_lo`..`covered_ratio_hi` touching fingers wide
+    at `tip`: a cap found under the first tip is taken only then."""
+    return params.covered_ratio_lo <= _ratio(tip, start_row, width_ratio) <= \
+        params.covered_ratio_hi
+
+
 def _off(ratio: float) -> float:
     """How far a width ratio is from a touching finger's width (|log|)."""
     return abs(float(np.log(max(ratio, 1e-6))))
@@ -695,10 +703,8 @@ def _cap_after_gap(on: np.ndarray, counts: np.ndarray, found: tuple[int, _Tip], 
     end = back + int(np.flatnonzero(counts[back: ended])[-1])
     width = float(counts[back: end + 1].max())
     lower = _tip_at(on, counts, end, width, lo, params)
-    if lower is None or not lower.fitted:
-        return found
-    ratio = _ratio(lower, start_row, width_ratio)
-    if not params.covered_ratio_lo <= ratio <= params.covered_ratio_hi:
+    if lower is None or not lower.fitted or not _touching_wide(lower, start_row, params,
+                                                               width_ratio):
         return found
     return end, lower
 
@@ -761,8 +767,7 @@ def _rim_end(seen: _Changes, counts: np.ndarray, found: tuple[int, _Tip], lo: in
     if end is None or not last - params.run_slack_px <= end <= last + params.rim_reach_px:
         return found
     lower = _Tip(lo + axis, end, tip.width, True)
-    ratio = _ratio(lower, start_row, width_ratio)
-    if not params.covered_ratio_lo <= ratio <= params.covered_ratio_hi:
+    if not _touching_wide(lower, start_row, params, width_ratio):
         return found
     return int(last), lower
 
