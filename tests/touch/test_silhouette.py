@@ -1353,3 +1353,46 @@ def test_a_faint_silhouette_widening_under_a_fitted_cap_end_does_not_carry_it_do
     assert faint_waist_of(change, first) == first
     waist, tip = faint_waist_of(change, first, SilhouetteParams(faint_from_tip=False))
     assert waist > 115 and tip.v > 114.0, (waist, tip)
+
+
+def test_a_first_tip_whose_line_ends_inside_a_faint_cap_narrowing_to_its_mirror_gives_way() -> None:
+    """Changes drawn directly: a finger 60 px wide whose round cap (radius 30, ending at row
+    110) changes the view only faintly but in its middle, where the strong change narrows
+    faster, to row 104 (a dark cap over content of nearly its colour, its sides lost first).
+    The strong silhouette's w² line ends at row 99, inside the faint cap, which narrows row
+    by row to its mirror at row 110, 4 rows under the first waist. Where a touching finger
+    looks 60 px wide at row 110 (narrower above), the faint cap's end is the tip. Not so
+    without the step (`faint_inside_ratio` 0), where the finger looks as wide as a touching one
+    everywhere, or where the faint silhouette widens under the first tip (it would be the
+    mirror beginning)."""
+    change = np.zeros((220, 80), np.float32)
+    change[:80, 10:70] = 50.0
+    for row in range(80, 110):
+        width = 2.0 * np.sqrt(30.0 ** 2 - (row - 80.0) ** 2)
+        left = round(39.5 - width / 2.0)
+        change[row, left: left + round(width)] = 10.0   # over the faint level only
+        strong = width * (1.0 - (row - 80.0) / 25.0)
+        if strong >= 2.0:
+            left = round(39.5 - strong / 2.0)
+            change[row, left: left + round(strong)] = 50.0
+    mirror = np.zeros(change.shape, np.uint8)
+    cv2.circle(mirror, (39, 138), 30, 1, -1)
+    mirror[:110] = 0
+    change[mirror > 0] = 40.0
+    change[138:, 10:70] = 40.0
+
+    def touching_at_110(u: float, v: float, width: float) -> float:
+        return width / (60.0 * (v / 110.0) ** 4)
+
+    params = SilhouetteParams()
+    _, _, first = drawn_first_waist(change, params, touching_at_110)
+    assert first is not None and first[1].fitted and first[1].v < 100.0, first
+    assert first[0] + params.faint_min >= 109          # the faint waist is too near for the rest
+    _, tip = faint_waist_of(change, first, params, touching_at_110)
+    assert tip.fitted and abs(tip.v - 110.0) <= 1.5, tip
+    assert faint_waist_of(change, first, replace(params, faint_inside_ratio=0.0),
+                          touching_at_110) == first
+    assert faint_waist_of(change, first, params, as_wide_as_touching) == first
+    widened = change.copy()
+    widened[101:103, 10:70] = np.maximum(widened[101:103, 10:70], 10.0)
+    assert faint_waist_of(widened, first, params, touching_at_110) == first

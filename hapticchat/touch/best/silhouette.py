@@ -83,6 +83,9 @@ class SilhouetteParams:
     faint_min: int = 4              # more than this many (a blurred edge's few rows), when ...
     faint_cap_ratio: float = 0.25   # ... they make it this share of its width there (a dark
     #                                 cap's underside, not the faint edge of a tilted finger)
+    faint_inside_ratio: float = 0.4  # or fewer rows, under a first tip whose line ends where
+    #                                 the faint silhouette is still this share of the width
+    #                                 and narrows from there on (0: never; `_inside_faint_cap`)
     faint_waist_ratio: float = 0.5  # the faint silhouette's cap has begun below this share
     dim_off: float = 0.2            # a tip without a cap line where the finger looks this far
     #                                 (|log| of the width ratio) from a touching one is looked
@@ -379,7 +382,8 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     it. Their waist is taken when
     - it lies more than `faint_min` rows below the first (near the border a desktop row is
       3–4 mm, and a few rows of faint pixels are the edge's blur or a faint mirror: a tilted
-      camera's tip went 5 rows low, 4.4 → 15.7 mm, with 2) and within `faint_rows` (34:
+      camera's tip went 5 rows low, 4.4 → 15.7 mm, with 2), or at most that far under a first
+      tip whose line ends inside a faint cap (`_inside_faint_cap`), and within `faint_rows` (34:
       a dark finger on black, laptop seed 4's frame 620, ends 32 rows below; with 30 it was
       12 mm high, and seeds 0–3 are the same either way), or
       `faint_far_rows` where the finger is wider at the first waist than `faint_far_ratio`
@@ -484,12 +488,16 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
             not tip.fitted and width_ratio is not None and \
             _off(_ratio(deeper[1], start_row, width_ratio)) <= params.dim_off:
         reach = max(reach, params.faint_line_rows)
-    if deeper is None or not waist + params.faint_min < deeper[0] <= waist + reach:
+    if deeper is None or deeper[0] > waist + reach or not (
+            waist + params.faint_min < deeper[0] or
+            _inside_faint_cap(smooth, found, deeper, full, ratio, start_row, params,
+                              width_ratio)):
         return found
     gap = smooth[waist] >= params.faint_gap_ratio * full
     widen = params.faint_widen_ratio * full if wide or gap else 0.0
     if smooth[waist] < params.faint_cap_ratio * full or \
-            smooth[waist + 1: deeper[0] + 1].max() > smooth[waist] + widen:
+            (deeper[0] > waist and  # a faint waist at the first one's row (`_inside_faint_cap`)
+             smooth[waist + 1: deeper[0] + 1].max() > smooth[waist] + widen):
         return found
     # Under a first tip with a line the widths are compared from the cap's end, above the
     # waist: a faint silhouette widening there is the mirror beginning, and its waist lower
@@ -499,6 +507,31 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     if top < waist and smooth[top + 1: deeper[0] + 1].max() > smooth[top] + widen:
         return found
     return deeper
+
+
+def _inside_faint_cap(smooth: np.ndarray, found: tuple[int, _Tip], deeper: tuple[int, _Tip],
+                      full: float, ratio: float, start_row: int, params: SilhouetteParams,
+                      width_ratio: WidthRatio | None) -> bool:
+    """Whether a first tip's w² line ends inside a faint cap that goes on to the faint waist
+    `deeper` (at most `faint_min` rows under the first waist, the rows a blurred edge takes).
+
+    A dark cap over content of nearly its colour loses its sides first: its strong change
+    narrows faster than the cap, and its line ends rows above the true tip (laptop chat-1:
+    user 2 at (384, 500) in the image, 6–9 rows high on every seed, and user 9 at two points
+    beside it). There the faint silhouette is still `faint_inside_ratio` of the finger's width
+    at the line's end and narrows row by row to the faint waist, whose own line ends more than
+    `faint_min` rows lower where the finger looks nearer a touching one's width. A blurred
+    edge or a faint mirror under a right tip is narrower there (desktop chat-1 near the
+    border: 0.41–0.49 of the width) or widens on the way down."""
+    waist, tip = found
+    if params.faint_inside_ratio <= 0 or width_ratio is None or not tip.fitted or \
+            not deeper[1].fitted or deeper[0] < waist or \
+            deeper[1].v - tip.v <= params.faint_min:
+        return False
+    end = int(tip.v)
+    return smooth[min(end, waist)] >= params.faint_inside_ratio * full and \
+        bool(np.all(np.diff(smooth[end: deeper[0] + 1]) <= 0)) and \
+        _off(_ratio(deeper[1], start_row, width_ratio)) < _off(ratio)
 
 
 def _dim_waist(seen: _Changes, on: np.ndarray, first_waist: tuple[int, _Tip],
