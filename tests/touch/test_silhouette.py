@@ -1358,8 +1358,8 @@ def test_a_faint_silhouette_widening_under_a_fitted_cap_end_does_not_carry_it_do
 def test_a_first_tip_whose_line_ends_inside_a_faint_cap_narrowing_to_its_mirror_gives_way() -> None:
     """Changes drawn directly: a finger 60 px wide whose round cap (radius 30, ending at row
     110) changes the view only faintly but in its middle, where the strong change narrows
-    faster, to row 104 (a dark cap over content of nearly its colour, its sides lost first).
-    The strong silhouette's w² line ends at row 99, inside the faint cap, which narrows row
+    faster, to row 103 (a dark cap over content of nearly its colour, its sides lost first).
+    The strong silhouette's w² line ends near row 99, inside the faint cap, which narrows row
     by row to its mirror at row 110, 4 rows under the first waist. Where a touching finger
     looks 60 px wide at row 110 (narrower above), the faint cap's end is the tip. Not so
     without the step (`faint_inside_ratio` 0), where the finger looks as wide as a touching one

@@ -517,7 +517,7 @@ def _inside_faint_cap(smooth: np.ndarray, found: tuple[int, _Tip], deeper: tuple
 
     A dark cap over content of nearly its colour loses its sides first: its strong change
     narrows faster than the cap, and its line ends rows above the true tip (laptop chat-1:
-    user 2 at (384, 500) in the image, 6–9 rows high on every seed, and user 9 at two points
+    user 2 at (384, 500) in the image, 6–10 rows high on every seed, and user 9 at two points
     beside it). There the faint silhouette is still `faint_inside_ratio` of the finger's width
     at the line's end and narrows row by row to the faint waist, whose own line ends more than
     `faint_min` rows lower where the finger looks nearer a touching one's width. A blurred
