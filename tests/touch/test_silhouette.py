@@ -738,10 +738,16 @@ def rim_scene(rim: bool) -> tuple[np.ndarray, np.ndarray]:
     return screen, image
 
 
-def narrowing(u: float, v: float, width: float) -> float:
-    """A touching finger looks 60 px wide at `RIM_TIP_ROW`, narrower above (as the fourth
-    power of the row): a tip at row 167 that wide looks 1.35 touching fingers wide."""
-    return width / (60.0 * (v / RIM_TIP_ROW) ** 4)
+def touching_60px_at(row: float) -> WidthRatio:
+    """A touching finger looks 60 px wide at `row`, narrower above (as the fourth power of the
+    row)."""
+    def ratio(u: float, v: float, width: float) -> float:
+        return width / (60.0 * (v / row) ** 4)
+    return ratio
+
+
+# At `RIM_TIP_ROW`: a tip at row 167 as wide as a touching finger there looks 1.35 of them.
+narrowing = touching_60px_at(RIM_TIP_ROW)
 
 
 def test_a_cap_lost_in_content_of_its_colour_ends_where_its_rim_does() -> None:
@@ -1381,9 +1387,7 @@ def test_a_first_tip_whose_line_ends_inside_a_faint_cap_narrowing_to_its_mirror_
     change[mirror > 0] = 40.0
     change[138:, 10:70] = 40.0
 
-    def touching_at_110(u: float, v: float, width: float) -> float:
-        return width / (60.0 * (v / 110.0) ** 4)
-
+    touching_at_110 = touching_60px_at(110.0)
     params = SilhouetteParams()
     _, _, first = drawn_first_waist(change, params, touching_at_110)
     assert first is not None and first[1].fitted and first[1].v < 100.0, first
