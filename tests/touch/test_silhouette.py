@@ -478,34 +478,57 @@ def test_a_mirror_mostly_hidden_by_bright_content_ends_the_waist_where_it_rises(
     assert carried is not None and carried.tip_v_px > tip_row + 5.5, carried
 
 
-def test_a_waist_in_a_neck_far_too_narrow_for_a_touch_gives_way_to_the_soft_one_above() -> None:
+def necked_silhouette(below_px: int) -> np.ndarray:
     """A silhouette drawn row by row: 60 px wide, a round cap ending at row 110 (4 px there),
-    then a neck of prediction error (12 px narrowing to 2 over 24 rows: a rise under the full
-    one), then the full width again (the mirror where the content darkens). Without w² lines
-    (the fit's band set out of reach), the waist at the cap's end is soft and the one at the
-    neck's end full; there the rows above are the neck's and the cap's, 12 px wide, a fifth
-    of a touching finger (60 px): the soft waist above, as wide as one, is the tip. Without
-    that, the neck's end."""
+    then a neck (12 px narrowing to 2 over 24 rows: a rise under the full one), then
+    `below_px` wide from row 136 on."""
     widths = np.zeros(200, np.int64)
     widths[:80] = 60
     for v in range(80, 110):
         widths[v] = round(2 * np.sqrt(max(RADIUS ** 2 - (v - 80 + 0.5) ** 2, 0.0)))
     widths[110:112] = 4
     widths[112:136] = np.round(np.linspace(12, 2, 24))
-    widths[136:] = 60
+    widths[136:] = below_px
     on = np.zeros((200, 80), bool)
     for v, w in enumerate(widths):
         on[v, 10 + (60 - w) // 2: 10 + (60 - w) // 2 + w] = True
-    counts = on.sum(axis=1).astype(np.float64)
+    return on
 
-    unfitted = SilhouetteParams(fit_lo=0.9, fit_hi=0.95)
-    found = _first_waist(on, counts, _without_specks(on, unfitted.speck_px), 60.0, 0, 0,
-                         unfitted, touching_60px)
+
+def necked_waist(on: np.ndarray, params: SilhouetteParams) -> tuple[int, _Tip] | None:
+    """`_first_waist` of a drawn silhouette 60 px wide, without w² lines (the fit's band set
+    out of reach), where a touching finger looks 60 px wide."""
+    unfitted = replace(params, fit_lo=0.9, fit_hi=0.95)
+    counts = on.sum(axis=1).astype(np.float64)
+    return _first_waist(on, counts, _without_specks(on, unfitted.speck_px), 60.0, 0, 0,
+                        unfitted, touching_60px)
+
+
+def test_a_waist_in_a_neck_far_too_narrow_for_a_touch_gives_way_to_the_soft_one_above() -> None:
+    """The neck is prediction error under the tip, and under it a third of the width changes
+    (the mirror where the content darkens). The waist at the cap's end is soft and the one at
+    the neck's end full; there the rows above are the neck's and the cap's, 12 px wide, a fifth
+    of a touching finger: the soft waist above, as wide as one, is the tip. Without that
+    (`neck_ratio` 0), the neck's end."""
+    on = necked_silhouette(20)
+    found = necked_waist(on, SilhouetteParams())
     assert found is not None and found[0] == 110 and not found[1].fitted, found
-    necked = replace(unfitted, neck_ratio=0.0)
-    low = _first_waist(on, counts, _without_specks(on, necked.speck_px), 60.0, 0, 0, necked,
-                       touching_60px)
+    low = necked_waist(on, SilhouetteParams(neck_ratio=0.0))
     assert low is not None and low[0] >= 130, low
+
+
+def test_a_neck_whose_mirror_is_as_wide_as_the_finger_is_the_finger_and_its_end_the_tip() -> None:
+    """The neck is the finger's middle, its sides hidden by content of its colour, and under
+    its end the mirror is the finger's full width again (desktop user 0 on chat-1 at the image's
+    left edge: a neck 0.3 of the width for 45 rows, then the mirror back to 0.85 of it; the soft
+    waist above the neck was 36–44 mm high). A finger is as wide as its mirror: the neck's end,
+    where the finger then looks as wide as a touching one, is the tip. The mirror is looked for
+    within `neck_mirror_rows` under the waist: with 0, the soft waist above."""
+    on = necked_silhouette(60)
+    found = necked_waist(on, SilhouetteParams())
+    assert found is not None and found[0] >= 130, found
+    held = necked_waist(on, SilhouetteParams(neck_mirror_rows=0))
+    assert held is not None and held[0] == 110, held
 
 
 def test_prediction_errors_under_the_tip_do_not_pull_its_line_down() -> None:

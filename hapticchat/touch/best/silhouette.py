@@ -185,6 +185,8 @@ class SilhouetteParams:
     soft_near_lo: float = 0.85      # fingers gives way to a soft waist above it without a w²
     soft_near_hi: float = 1.3       # line where it looks within this many of one (and, with
     #                                 no line itself, to a faint one: `faint_above_off`)
+    neck_mirror_rows: int = 60      # ... unless the silhouette this many rows under it is
+    #                                 wide enough to make it look wider (0: not looked at)
 
 
 @dataclass(frozen=True)
@@ -292,7 +294,14 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
     below it when the finger looks far too narrow there (under `neck_ratio`): laptop chat-1,
     waists 30–60 rows down a neck of prediction error or of a mirror mostly hidden, 13 mm to
     a failure (6 touches on seeds 0–3 right, none moved wrong; with 0.5, 5 right; with 0.7
-    and 0.8..1.3, 7 right but one more failure). A soft waist's line may end further under it
+    and 0.8..1.3, 7 right but one more failure). Not where the silhouette within
+    `neck_mirror_rows` under the full waist is wide enough for the finger to look at least
+    `neck_ratio` touching fingers wide: a finger is as wide as its mirror, so the neck is the
+    finger's middle, its sides hidden by content of its colour (desktop user 0 on chat-1 at
+    the image's left edge, frame 75: a neck a third of the width for 45 rows, its mirror back
+    to 0.85 of it; taking the soft waist above put it 43.9 mm high on seed 14 and made it a
+    failure on seeds 4 and 10). Under the necks where the soft waist is right the widest row
+    was 0–0.44 of the width. A soft waist's line may end further under it
     (`soft_down_px`) than a full one's (`refine_down_px`): the cap meets the hidden mirror
     wide."""
     aside: tuple[float, int, _Tip] | None = None
@@ -326,12 +335,24 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
             continue
         off = _off(ratio)
         if ratio <= params.max_width_ratio:
-            if held is not None and ratio < params.neck_ratio:
+            # The mirror under the waist is as wide as the finger above it.
+            if held is not None and ratio < params.neck_ratio and \
+                    _mirror_ratio(smooth, waist, tip, start_row, params, width_ratio) < \
+                    params.neck_ratio:
                 return held
             return (aside[1], aside[2]) if aside is not None and aside[0] < off else (waist, tip)
         if ratio <= params.soft_width_ratio and (aside is None or off < aside[0]):
             aside = off, waist, tip
     return None if aside is None else (aside[1], aside[2])
+
+
+def _mirror_ratio(smooth: np.ndarray, waist: int, tip: _Tip, start_row: int,
+                  params: SilhouetteParams, width_ratio: WidthRatio | None) -> float:
+    """How many touching fingers wide the finger looks at `tip`, at least as wide as the
+    silhouette's widest row within `neck_mirror_rows` under its waist."""
+    below = smooth[waist + 1: waist + 1 + params.neck_mirror_rows]
+    width = max(tip.width, float(below.max())) if below.size else tip.width
+    return _ratio(_Tip(tip.u, tip.v, width, tip.fitted), start_row, width_ratio)
 
 
 def _median(values: np.ndarray) -> float:
