@@ -531,6 +531,51 @@ def test_a_neck_whose_mirror_is_as_wide_as_the_finger_is_the_finger_and_its_end_
     assert held is not None and held[0] == 110, held
 
 
+def lined_neck(mirror_px: int) -> np.ndarray:
+    """A silhouette drawn row by row: 60 px wide, narrowing as a round cap to 20 px at row 98
+    (a soft waist with a w² line), a neck 20–25 px wide (a third of the width) down to row
+    145, its end narrowing to row 150, 10 empty rows, then the mirror widening to `mirror_px`
+    by row 185."""
+    widths = np.zeros(220, np.int64)
+    widths[:70] = 60
+    for v in range(70, 98):
+        widths[v] = max(round(2 * np.sqrt(max(RADIUS ** 2 - (v - 70 + 0.5) ** 2, 0.0))), 20)
+    widths[98:100] = 20
+    widths[100:105] = 25
+    widths[105:145] = 22
+    widths[145:151] = np.round(np.linspace(22, 2, 6))
+    widths[161:186] = np.round(np.linspace(10, mirror_px, 25))
+    widths[186:] = mirror_px
+    on = np.zeros((220, 80), bool)
+    for v, w in enumerate(widths):
+        on[v, 10 + (60 - w) // 2: 10 + (60 - w) // 2 + w] = True
+    return on
+
+
+def lined_waist(on: np.ndarray, params: SilhouetteParams) -> tuple[int, _Tip] | None:
+    counts = on.sum(axis=1).astype(np.float64)
+    return _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0, params,
+                        touching_60px)
+
+
+def test_a_soft_waist_with_a_line_over_a_neck_as_wide_as_the_finger_middle_gives_way() -> None:
+    """The neck under the soft waist is a third of the width, and under its end the mirror
+    is the finger's full width again: the neck is the finger's middle, its sides hidden, and
+    its end the tip, though the soft waist above has a w² line (desktop frame 75 of seed 25,
+    36.0 mm high). Kept at the soft waist: with `lined_neck_share` 0, with the neck asked to
+    be half the width, and where the mirror is two thirds of the width (the finger looks
+    0.67 touching fingers wide by it, not within `soft_near_lo`..`soft_near_hi`)."""
+    wide_mirror = lined_neck(60)
+    found = lined_waist(wide_mirror, SilhouetteParams())
+    assert found is not None and found[0] == 151 and abs(found[1].v - 151.5) < 1e-9, found
+    for on, params in ((wide_mirror, SilhouetteParams(lined_neck_share=0.0)),
+                       (wide_mirror, SilhouetteParams(lined_neck_share=0.5)),
+                       (lined_neck(40), SilhouetteParams())):
+        kept = lined_waist(on, params)
+        assert kept is not None and kept[0] == 98 and kept[1].fitted, (params, kept)
+        assert abs(kept[1].v - 100.1) < 0.1, kept
+
+
 def test_prediction_errors_under_the_tip_do_not_pull_its_line_down() -> None:
     """Under the cap's end a narrow neck of prediction error, then a patch 12 px wide for 6 rows
     (a rise under the full one, inside the w² fit's band), then nothing: the tip is where the

@@ -187,6 +187,9 @@ class SilhouetteParams:
     #                                 no line itself, to a faint one: `faint_above_off`)
     neck_mirror_rows: int = 60      # ... unless the silhouette this many rows under it is
     #                                 wide enough to make it look wider (0: not looked at)
+    lined_neck_share: float = 0.25  # a soft waist with a line over a neck this share of the
+    #                                 width, ending where the finger looks far too narrow but
+    #                                 its mirror as wide as a touching one (0: never)
 
 
 @dataclass(frozen=True)
@@ -301,7 +304,13 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
     the image's left edge, frame 75: a neck a third of the width for 45 rows, its mirror back
     to 0.85 of it; taking the soft waist above put it 43.9 mm high on seed 14 and made it a
     failure on seeds 4 and 10). Under the necks where the soft waist is right the widest row
-    was 0–0.44 of the width. A soft waist's line may end further under it
+    was 0–0.44 of the width. A soft waist with a w² line is taken, but over such a neck,
+    averaging `lined_neck_share` of the width or more, where the full waist at its end looks
+    far too narrow by its own width and within `soft_near_lo`..`soft_near_hi` of a touching
+    finger by its mirror's, the full waist is (the same frame 75 on seed 25, 36.0 mm high:
+    the neck's top fitted a line; the necks under lines that are right were 0.07–0.16 of the
+    width, and without this test 7 reports moved further, 0.3 mm to a failure). A soft
+    waist's line may end further under it
     (`soft_down_px`) than a full one's (`refine_down_px`): the cap meets the hidden mirror
     wide."""
     aside: tuple[float, int, _Tip] | None = None
@@ -311,11 +320,22 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
     # border (measured: edge rows repeated instead, desktop seeds 1 and 2 fail 5 → 7 touches).
     smooth = _smooth_widths(clean)
     held: tuple[int, _Tip] | None = None
+    lined: tuple[int, _Tip] | None = None
     for waist, soft in _waists(smooth, full, params):
         tip = _tip_at(on, counts, waist, full, lo, params)
         if tip is None:
             continue
         ratio = _ratio(tip, start_row, width_ratio)
+        if lined is not None:
+            # A soft waist with a line at the top of a neck as wide as the finger's middle,
+            # whose end has a mirror as wide as a touching finger: the neck's end is the tip.
+            if not soft and ratio < params.neck_ratio and \
+                    float(smooth[lined[0] + 1: waist + 1].mean()) >= \
+                    params.lined_neck_share * full and \
+                    params.soft_near_lo <= _mirror_ratio(smooth, waist, tip, start_row, params,
+                                                         width_ratio) <= params.soft_near_hi:
+                return waist, tip
+            return lined
         if soft and not tip.fitted and params.soft_down_px > params.refine_down_px:
             # A cap meeting a mostly hidden mirror wide: its narrowest row is still a fifth of
             # the width or more, and its w² line ends rows under it (laptop user 4 on chat-1,
@@ -340,9 +360,16 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
                     _mirror_ratio(smooth, waist, tip, start_row, params, width_ratio) < \
                     params.neck_ratio:
                 return held
-            return (aside[1], aside[2]) if aside is not None and aside[0] < off else (waist, tip)
+            if aside is not None and aside[0] < off:
+                return aside[1], aside[2]
+            if soft and params.lined_neck_share > 0 and width_ratio is not None:
+                lined = waist, tip
+                continue
+            return waist, tip
         if ratio <= params.soft_width_ratio and (aside is None or off < aside[0]):
             aside = off, waist, tip
+    if lined is not None:
+        return lined
     return None if aside is None else (aside[1], aside[2])
 
 
