@@ -521,9 +521,9 @@ def test_a_neck_whose_mirror_is_as_wide_as_the_finger_is_the_finger_and_its_end_
     """The neck is the finger's middle, its sides hidden by content of its colour, and under
     its end the mirror is the finger's full width again (desktop user 0 on chat-1 at the image's
     left edge: a neck 0.3 of the width for 45 rows, then the mirror back to 0.85 of it; the soft
-    waist above the neck was 36–44 mm high). A finger is as wide as its mirror: the neck's end,
-    where the finger then looks as wide as a touching one, is the tip. The mirror is looked for
-    within `neck_mirror_rows` under the waist: with 0, the soft waist above."""
+    waist above the neck was 43.9 mm high on seed 14). A finger is as wide as its mirror: the
+    neck's end, where the finger then looks as wide as a touching one, is the tip. The mirror
+    is looked for within `neck_mirror_rows` under the waist: with 0, the soft waist above."""
     on = necked_silhouette(60)
     found = necked_waist(on, SilhouetteParams())
     assert found is not None and found[0] >= 130, found
@@ -553,6 +553,8 @@ def lined_neck(mirror_px: int) -> np.ndarray:
 
 
 def lined_waist(on: np.ndarray, params: SilhouetteParams) -> tuple[int, _Tip] | None:
+    """`_first_waist` of a drawn silhouette 60 px wide, where a touching finger looks 60 px
+    wide."""
     counts = on.sum(axis=1).astype(np.float64)
     return _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0, params,
                         touching_60px)
