@@ -1294,14 +1294,19 @@ def test_a_faint_round_cap_far_under_a_waist_without_a_line_is_the_tip() -> None
     only, then faintly (a very dark finger on black) down to its round cap's end at row 110,
     and its mirror from row 114. A first waist at row 60 without a w² line is no cap's end:
     the faint cap 50 rows under it, beyond the usual 34, with its line and a touching finger's
-    width, is the tip. Not with `faint_line_rows` 0, not under a first waist with its own
-    line, and not where the faint cap looks 0.6 touching fingers wide."""
+    width, is the tip; so it is under a first waist with a line where the finger looks half a
+    touching finger wide (laptop user 9 on black, seed 27's frame 615: 0.44, 48 rows above,
+    16.4 mm high). Not with `faint_line_rows` 0, not under a first waist with its own line
+    where the finger looks as wide as a touching one, and not where the faint cap looks 0.6
+    touching fingers wide."""
     change = drawn_finger_change(cap_level=10.0)  # over the faint level, under the change level
     change[60:80, 10:70] = 10.0
     change[114:150, 10:70] = 40.0
     unfitted = (60, _Tip(39.5, 60.5, 60.0, False))
-    waist, tip = faint_waist_of(change, unfitted)
-    assert abs(tip.v - 110.5) <= 1.5 and tip.fitted and waist > 100, (waist, tip)
+    narrow_lined = (60, _Tip(39.5, 60.5, 30.0, True))
+    for first in (unfitted, narrow_lined):
+        waist, tip = faint_waist_of(change, first)
+        assert abs(tip.v - 110.5) <= 1.5 and tip.fitted and waist > 100, (first, waist, tip)
 
     for found, params, ratio in ((unfitted, SilhouetteParams(faint_line_rows=0), touching_60px),
                                  ((60, replace(unfitted[1], fitted=True)), SilhouetteParams(),

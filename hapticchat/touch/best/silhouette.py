@@ -68,7 +68,8 @@ class SilhouetteParams:
     faint_far_ratio: float = 1.2    # this many touching fingers at the first waist, or
     faint_line_rows: int = 70       # this many to a faint waist with a w² line looking within
     #                                 `dim_off` of a touching finger under a first waist
-    #                                 without one, 0: not so far); then
+    #                                 without one, or with one where it looks narrower than
+    #                                 `neck_ratio` touching fingers, 0: not so far); then
     faint_above_off: float = 0.3    # a faint waist above a first one without a line looking
     #                                 under `neck_ratio` touching fingers: taken where the
     #                                 finger looks within this (|log|) of one (0: never)
@@ -441,7 +442,10 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
       `faint_line_rows` where the first waist has no w² line and the faint one has, looking
       within `dim_off` of a touching finger's width (a very dark finger on black: laptop user
       9, frames 608–610 of seeds 9–11, the faint cap 34–65 rows under the first waist,
-      12–25 mm high; it only reaches further, the tests below are the same);
+      12–25 mm high; it only reaches further, the tests below are the same), or has one where
+      the finger looks narrower than `neck_ratio` touching fingers (the same point on seed
+      27, frame 615: a line ending 48 rows above the faint one, 0.44 of a touching finger,
+      16.4 mm high);
     - the faint silhouette is still a cap at the first waist (`faint_cap_ratio` of the
       finger's width: the faint edge of a finger seen at a tilt is a thin tail, and following
       it put rendered tips 3–4 mm low);
@@ -530,10 +534,11 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     wide = ratio > params.faint_far_ratio
     reach = params.faint_far_rows if wide else params.faint_rows
     # A faint round cap as wide as a touching finger's, under a first waist that is no cap's
-    # end (no w² line), may lie further: a very dark finger on black shows its cap's lower
-    # half only faintly (laptop user 9, 34–65 rows under the silhouette's end, 12–25 mm high).
+    # end (no w² line, or one where the finger is far too narrow for a touch), may lie
+    # further: a very dark finger on black shows its cap's lower half only faintly (laptop
+    # user 9, 34–65 rows under the silhouette's end, 12–25 mm high).
     if params.faint_line_rows > 0 and deeper is not None and deeper[1].fitted and \
-            not tip.fitted and width_ratio is not None and \
+            (not tip.fitted or ratio < params.neck_ratio) and width_ratio is not None and \
             _off(_ratio(deeper[1], start_row, width_ratio)) <= params.dim_off:
         reach = max(reach, params.faint_line_rows)
     if deeper is None or deeper[0] > waist + reach or not (
