@@ -356,7 +356,8 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
             continue
         off = _off(ratio)
         if ratio <= params.max_width_ratio:
-            # The mirror under the waist is as wide as the finger above it.
+            # Unless the mirror under this waist shows the finger wider: a finger is as
+            # wide as its mirror, and the neck is then its middle, its sides hidden.
             if held is not None and ratio < params.neck_ratio and \
                     _mirror_ratio(smooth, waist, tip, start_row, params, width_ratio) < \
                     params.neck_ratio:
