@@ -478,6 +478,22 @@ def test_a_mirror_mostly_hidden_by_bright_content_ends_the_waist_where_it_rises(
     assert carried is not None and carried.tip_v_px > tip_row + 5.5, carried
 
 
+def drawn_rows(widths: np.ndarray) -> np.ndarray:
+    """A silhouette 80 px wide whose row v is `widths[v]` px of a finger 60 px wide, centred."""
+    on = np.zeros((widths.size, 80), bool)
+    for v, w in enumerate(widths.astype(int)):
+        on[v, 10 + (60 - w) // 2: 10 + (60 - w) // 2 + w] = True
+    return on
+
+
+def first_waist_of(on: np.ndarray, params: SilhouetteParams,
+                   width_ratio: WidthRatio = touching_60px) -> tuple[int, _Tip] | None:
+    """`_first_waist` of a drawn silhouette of a finger 60 px wide."""
+    counts = on.sum(axis=1).astype(np.float64)
+    return _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0, params,
+                        width_ratio)
+
+
 def necked_silhouette(below_px: int) -> np.ndarray:
     """A silhouette drawn row by row: 60 px wide, a round cap ending at row 110 (4 px there),
     then a neck (12 px narrowing to 2 over 24 rows: a rise under the full one), then
@@ -489,19 +505,13 @@ def necked_silhouette(below_px: int) -> np.ndarray:
     widths[110:112] = 4
     widths[112:136] = np.round(np.linspace(12, 2, 24))
     widths[136:] = below_px
-    on = np.zeros((200, 80), bool)
-    for v, w in enumerate(widths):
-        on[v, 10 + (60 - w) // 2: 10 + (60 - w) // 2 + w] = True
-    return on
+    return drawn_rows(widths)
 
 
 def necked_waist(on: np.ndarray, params: SilhouetteParams) -> tuple[int, _Tip] | None:
     """`_first_waist` of a drawn silhouette 60 px wide, without w² lines (the fit's band set
     out of reach), where a touching finger looks 60 px wide."""
-    unfitted = replace(params, fit_lo=0.9, fit_hi=0.95)
-    counts = on.sum(axis=1).astype(np.float64)
-    return _first_waist(on, counts, _without_specks(on, unfitted.speck_px), 60.0, 0, 0,
-                        unfitted, touching_60px)
+    return first_waist_of(on, replace(params, fit_lo=0.9, fit_hi=0.95))
 
 
 def test_a_waist_in_a_neck_far_too_narrow_for_a_touch_gives_way_to_the_soft_one_above() -> None:
@@ -546,18 +556,7 @@ def lined_neck(mirror_px: int) -> np.ndarray:
     widths[145:151] = np.round(np.linspace(22, 2, 6))
     widths[161:186] = np.round(np.linspace(10, mirror_px, 25))
     widths[186:] = mirror_px
-    on = np.zeros((220, 80), bool)
-    for v, w in enumerate(widths):
-        on[v, 10 + (60 - w) // 2: 10 + (60 - w) // 2 + w] = True
-    return on
-
-
-def lined_waist(on: np.ndarray, params: SilhouetteParams) -> tuple[int, _Tip] | None:
-    """`_first_waist` of a drawn silhouette 60 px wide, where a touching finger looks 60 px
-    wide."""
-    counts = on.sum(axis=1).astype(np.float64)
-    return _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0, params,
-                        touching_60px)
+    return drawn_rows(widths)
 
 
 def test_a_soft_waist_with_a_line_over_a_neck_as_wide_as_the_finger_middle_gives_way() -> None:
@@ -568,12 +567,12 @@ def test_a_soft_waist_with_a_line_over_a_neck_as_wide_as_the_finger_middle_gives
     be half the width, and where the mirror is two thirds of the width (the finger looks
     0.67 touching fingers wide by it, not within `soft_near_lo`..`soft_near_hi`)."""
     wide_mirror = lined_neck(60)
-    found = lined_waist(wide_mirror, SilhouetteParams())
+    found = first_waist_of(wide_mirror, SilhouetteParams())
     assert found is not None and found[0] == 151 and abs(found[1].v - 151.5) < 1e-9, found
     for on, params in ((wide_mirror, SilhouetteParams(lined_neck_share=0.0)),
                        (wide_mirror, SilhouetteParams(lined_neck_share=0.5)),
                        (lined_neck(40), SilhouetteParams())):
-        kept = lined_waist(on, params)
+        kept = first_waist_of(on, params)
         assert kept is not None and kept[0] == 98 and kept[1].fitted, (params, kept)
         assert abs(kept[1].v - 100.1) < 0.1, kept
 
@@ -1361,14 +1360,10 @@ def test_a_soft_waist_whose_line_ends_rows_under_it_is_the_tip() -> None:
     widths[108:113] = meet + np.array([1, 2, 4, 5, 5])
     widths[113:137] = np.round(np.linspace(meet + 3, 0, 24))
     widths[137:] = 60
-    on = np.zeros((240, 80), bool)
-    for v, w in enumerate(widths.astype(int)):
-        on[v, 10 + (60 - w) // 2: 10 + (60 - w) // 2 + w] = True
-    counts = on.sum(axis=1).astype(np.float64)
+    on = drawn_rows(widths)
 
     def waist_with(params: SilhouetteParams) -> tuple[int, _Tip] | None:
-        return _first_waist(on, counts, _without_specks(on, params.speck_px), 60.0, 0, 0,
-                            params, as_wide_as_touching)
+        return first_waist_of(on, params, as_wide_as_touching)
 
     found = waist_with(SilhouetteParams())
     assert found is not None and found[1].fitted and abs(found[1].v - 110.0) <= 1.5, found
