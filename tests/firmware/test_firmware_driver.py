@@ -18,7 +18,7 @@ from typing import Any
 
 import pytest
 
-from firmware_protocol import AckStatus, DeviceConfig, ResetCause, encode_raw
+from firmware_protocol import AckStatus, DeviceConfig, Play, ResetCause, encode_raw
 from firmware_protocol.sim import SimulatedJacket, high_fraction
 from tests.firmware.fwlink import start_simulation
 
@@ -104,9 +104,13 @@ async def test_play_runs_a_motor_for_its_lease(backend: Backend) -> None:
     try:
         result = await driver.play({2: 255}, 300)
         assert result.ok and result.ack_status == AckStatus.EXECUTED
+        # The driver sends a PLAY's lease less the time it waited to go out, so the motor
+        # stops when the caller meant: on a loaded machine the sent lease is a few ms short.
+        sent = result.command
+        assert isinstance(sent, Play) and 250 <= sent.lease_ms <= 300
         await asyncio.sleep(0.45)
         [(start, end)] = backend.intervals(2)
-        assert end is not None and end - start == pytest.approx(300, abs=2)
+        assert end is not None and end - start == pytest.approx(sent.lease_ms, abs=2)
         assert all(backend.intervals(m) == [] for m in range(MOTORS) if m != 2)
     finally:
         await driver.close()
