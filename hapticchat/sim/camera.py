@@ -25,7 +25,8 @@ __all__ = ["CameraModel"]
 def _rotate(v: np.ndarray, axis: np.ndarray, angle_rad: float) -> np.ndarray:
     """Rodrigues' rotation of vector `v` about unit `axis`."""
     c, s = math.cos(angle_rad), math.sin(angle_rad)
-    return v * c + np.cross(axis, v) * s + axis * float(np.dot(axis, v)) * (1.0 - c)
+    rotated: np.ndarray = v * c + np.cross(axis, v) * s + axis * float(np.dot(axis, v)) * (1.0 - c)
+    return rotated
 
 
 @dataclass(frozen=True)

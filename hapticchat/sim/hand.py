@@ -79,13 +79,15 @@ _CUBE = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    return v / float(np.linalg.norm(v))
+    unit: np.ndarray = v / float(np.linalg.norm(v))
+    return unit
 
 
 def _turn(v: np.ndarray, axis: np.ndarray, deg: float) -> np.ndarray:
     a = math.radians(deg)
-    return v * math.cos(a) + np.cross(axis, v) * math.sin(a) + axis * float(axis @ v) * (
-        1 - math.cos(a))
+    turned: np.ndarray = v * math.cos(a) + np.cross(axis, v) * math.sin(a) + \
+        axis * float(axis @ v) * (1 - math.cos(a))
+    return turned
 
 
 def build_hand(f: Finger) -> HandModel:
@@ -226,7 +228,8 @@ def primitive_bounds(prim: Capsule | Ellipsoid) -> np.ndarray:
     """Corner points (N, 3) of a box enclosing one primitive."""
     if isinstance(prim, Capsule):
         return np.concatenate([p[None, :] + prim.radius_mm * _CUBE for p in (prim.a, prim.b)])
-    return prim.centre[None, :] + float(prim.radii_mm.max()) * _CUBE
+    corners: np.ndarray = prim.centre[None, :] + float(prim.radii_mm.max()) * _CUBE
+    return corners
 
 
 Box = tuple[int, int, int, int]  # u0, v0, u1, v1 inside the ray grid

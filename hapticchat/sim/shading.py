@@ -64,7 +64,8 @@ class ScreenLight:
             s = cv2.remap(img, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
             out += s.reshape(-1, 3)[:n] * wk[:, None]
         falloff = 1.0 / (1.0 + (p_mm[:, 2] / 260.0) ** 2)
-        return out * (self.gain * falloff)[:, None].astype(np.float32)
+        lit: np.ndarray = out * (self.gain * falloff)[:, None].astype(np.float32)
+        return lit
 
 
 def shade(scene: SceneSpec, finger: Finger, model: HandModel, p: np.ndarray, n: np.ndarray,

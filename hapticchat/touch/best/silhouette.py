@@ -491,7 +491,8 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     near = (faint[max(waist - 1, 0): waist + 2] | on[max(waist - 1, 0): waist + 2]).sum(axis=1)
     if float(near.max()) < params.faint_cap_ratio * full:
         return found
-    count, labels = cv2.connectedComponents(faint.astype(np.uint8), connectivity=8)
+    count, found_labels = cv2.connectedComponents(faint.astype(np.uint8), connectivity=8)
+    labels: np.ndarray = np.asarray(found_labels)
     joined = np.bincount(labels[on], minlength=count) > 0
     joined[0] = False                   # the background of `faint`
     grown: np.ndarray = joined[labels] | on
