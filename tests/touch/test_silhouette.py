@@ -708,6 +708,24 @@ def test_only_strips_that_stood_apart_beside_the_finger_are_cleared() -> None:
     assert np.array_equal(_without_strips(mirror, SilhouetteParams()), mirror)
 
 
+def test_a_strip_broken_along_its_length_is_a_strip_too() -> None:
+    """As above, the strip beside the cap two lines of prediction error side by side, 1 or 2
+    px apart: its rows alone under the cap are cleared. Taken as one run only (`strip_gap_px`
+    0), or with the lines 3 px apart, they stay."""
+    for gap_px in (1, 2, 3):
+        on = np.zeros((120, 90), bool)
+        on[:40, 10:70] = True           # the finger, with the strip's columns (62..69) ...
+        on[40:50, 20:40] = True         # ... its cap ending at row 49, ...
+        on[40:75, 62:65] = True         # ... and the two lines beside it, alone from row 50
+        on[40:75, 65 + gap_px: 70] = True
+        strip = _without_strips(on, SilhouetteParams())
+        if gap_px <= 2:
+            assert not strip[50:75].any() and np.array_equal(strip[:50], on[:50]), gap_px
+        else:
+            assert np.array_equal(strip, on), gap_px
+        assert np.array_equal(_without_strips(on, SilhouetteParams(strip_gap_px=0)), on)
+
+
 def finger_back_under_a_gap(gap_rows: int, lower_cap: bool) -> np.ndarray:
     """A silhouette drawn directly (220 × 80): a finger 60 px wide whose round cap (radius 30)
     seems to end at row 80, as if hidden from there on, `gap_rows` rows with a 10 px stub,

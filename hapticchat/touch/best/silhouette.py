@@ -175,6 +175,7 @@ class SilhouetteParams:
     strip_rows: int = 10            # alone in its rows this many rows, in the same columns,
     strip_px: int = 12              # a run this wide that stood beside the finger above is
     #                                 no finger (0 rows: none cleared)
+    strip_gap_px: int = 2           # ... across gaps this narrow (0: unbroken runs only)
     cross_full_ratio: float = 0.85  # the finger is at least this share of its crossing wide
     border_gap_ratio: float = 0.75  # a tip at the border: its mirror returns this many
     #                                 crossing widths below it at most
@@ -1155,11 +1156,16 @@ def _without_strips(on: np.ndarray, params: SilhouetteParams) -> np.ndarray:
     that long, nor begins beside another run of the finger. Rows of one run of at most
     `strip_px`, within a pixel of the same columns for at least `strip_rows` rows, whose
     columns the row above holds apart from the rest of the finger (an unchanged gap between),
-    are cleared."""
-    count = on.sum(axis=1)
-    # A row is one run when its first and last set columns span just its count.
-    first = np.argmax(on, axis=1)
-    last = on.shape[1] - 1 - np.argmax(on[:, ::-1], axis=1)
+    are cleared. The run may be broken along its length by gaps of up to `strip_gap_px`
+    columns: two lines of prediction error side by side (the same point on seeds 29 and 26,
+    frames 825 and 823: lines of 3 and 2 px 1 px apart, and of 1 and 6 px 2 px apart, alone for
+    11 rows under the cap's end; under them a blob of prediction error beside the tip, and a
+    w² line through the cap's rows and the blob's put the tip at the blob's end, 14.0 mm low)."""
+    joined = _close_gaps(on, params.strip_gap_px)
+    count = joined.sum(axis=1)
+    # A row is one run (its gaps closed) when its first and last set columns span its count.
+    first = np.argmax(joined, axis=1)
+    last = on.shape[1] - 1 - np.argmax(joined[:, ::-1], axis=1)
     single = ((count > 0) & (count <= params.strip_px) & (last - first + 1 == count)).tolist()
     first_u, last_u = first.tolist(), last.tolist()
     kept = on
@@ -1175,7 +1181,7 @@ def _without_strips(on: np.ndarray, params: SilhouetteParams) -> np.ndarray:
                 abs(last_u[end] - b) <= 1:
             end += 1
         if end - r >= params.strip_rows:
-            above = _runs(on[r - 1])
+            above = _runs(joined[r - 1])
             beside = [run for run in above if run[0] <= a + 1 and run[1] >= b - 1]
             if len(above) >= 2 and beside and beside[0][1] - beside[0][0] <= b - a + 2:
                 if kept is on:
@@ -1183,6 +1189,20 @@ def _without_strips(on: np.ndarray, params: SilhouetteParams) -> np.ndarray:
                 kept[r:end] = False
         r = end
     return kept
+
+
+def _close_gaps(on: np.ndarray, gap_px: int) -> np.ndarray:
+    """`on` with the unset gaps of at most `gap_px` columns between two set pixels of a row
+    set (0: `on` itself)."""
+    if gap_px <= 0:
+        return on
+    closed = on.copy()
+    for width in range(1, gap_px + 1):
+        # A gap of `width` columns: set on both sides of it.
+        both = on[:, : -width - 1] & on[:, width + 1:]
+        for k in range(1, width + 1):
+            closed[:, k: k + both.shape[1]] |= both
+    return closed
 
 
 def _without_side_pieces(on: np.ndarray, params: SilhouetteParams) -> np.ndarray:
