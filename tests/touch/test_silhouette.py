@@ -82,6 +82,16 @@ def touching_100px(u: float, v: float, width: float) -> float:
     return width / 100.0
 
 
+def touching_55px(u: float, v: float, width: float) -> float:
+    """A touching finger looks 55 px wide everywhere."""
+    return width / 55.0
+
+
+def touching_70px(u: float, v: float, width: float) -> float:
+    """A touching finger looks 70 px wide everywhere."""
+    return width / 70.0
+
+
 def as_wide_as_touching(u: float, v: float, width: float) -> float:
     """The finger looks as wide as a touching one, whatever its width."""
     return 1.0
@@ -1078,6 +1088,52 @@ def test_a_faint_gap_across_the_cap_is_crossed_though_the_cap_widens_below_it() 
     assert abs(tip.v - 110.5) <= 1.5, tip
     strict = replace(params, faint_gap_ratio=1.0)
     assert _faint_waist(seen, on, found, 60.0, 0, 0, strict, as_wide_as_touching) == found
+
+
+def band_across_finger_change(lobe: bool = True) -> np.ndarray:
+    """Changes drawn directly: a finger 60 px wide changing the view strongly down to a band
+    of content across it at rows 60–67, where it differs from the content faintly over 40 px
+    (its sides hidden over the rows above); under the band the finger's lower part, 44 px
+    wide, changes it strongly again (or, without `lobe`, faintly) and ends in a round cap at
+    row 110; 30 empty rows, then the mirror."""
+    change = np.zeros((200, 80), np.float32)
+    change[:60, 10:70] = 50.0
+    for row in range(52, 60):                     # the sides faint, narrowing to the band
+        sides = np.abs(np.arange(change.shape[1]) - 39.5) >= 30 - (row - 51) * 3
+        change[row, sides & (change[row] > 0)] = 10.0
+    change[60:68, 20:60] = 10.0                   # over the faint level, under the change level
+    change[68:110, 18:62] = 50.0 if lobe else 10.0
+    cap = np.zeros(change.shape, np.uint8)
+    cv2.circle(cap, (39, 88), 22, 1, -1)
+    change[88:110][cap[88:110] == 0] = 0.0
+    change[140:174, 10:70] = 40.0
+    return change
+
+
+def test_a_band_across_a_finger_wider_than_a_touching_one_is_crossed_to_the_cap() -> None:
+    """The band makes the silhouette's first waist, with a w² line above it, where the finger
+    looks 1.09 touching fingers wide; the faint silhouette crosses the band at two thirds of
+    the width, and the finger comes back strongly under it and ends where the faint silhouette
+    does, 50 rows down (beyond `faint_rows`), 0.8 of a touching finger wide there: the cap's
+    end is the tip (desktop user 0 on chat-3, 47 rows under the band, 22.6–22.9 mm high).
+    Without `faint_gap_rows`, with the finger under the band changing the view only faintly,
+    or with a finger narrower than a touching one at the band, the tip stays at the band."""
+    params = SilhouetteParams()
+    on, seen, found = drawn_first_waist(band_across_finger_change(), params, touching_55px)
+    assert found is not None and found[1].fitted and found[1].v < 61, found
+    _, tip = _faint_waist(seen, on, found, 60.0, 0, 0, params, touching_55px)
+    assert abs(tip.v - 110.5) <= 1.5, tip
+    off = replace(params, faint_gap_rows=0)
+    assert _faint_waist(seen, on, found, 60.0, 0, 0, off, touching_55px) == found
+
+    on, seen, found = drawn_first_waist(band_across_finger_change(lobe=False), params,
+                                        touching_55px)
+    assert found is not None and found[1].v < 61, found
+    assert _faint_waist(seen, on, found, 60.0, 0, 0, params, touching_55px) == found
+
+    on, seen, found = drawn_first_waist(band_across_finger_change(), params, touching_70px)
+    assert found is not None and found[1].v < 61, found
+    assert _faint_waist(seen, on, found, 60.0, 0, 0, params, touching_70px) == found
 
 
 def test_a_faint_cap_meeting_its_mirror_wider_than_the_silhouette_waist_is_followed() -> None:

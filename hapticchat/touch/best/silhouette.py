@@ -66,6 +66,8 @@ class SilhouetteParams:
     faint_rows: int = 34            # carry its waist down this many rows at most (or
     faint_far_rows: int = 60        # this many where the finger is wider than
     faint_far_ratio: float = 1.2    # this many touching fingers at the first waist, or
+    faint_gap_rows: int = 60        # this many where it is wider than one at a first waist
+    #                                 that is a band across it (`_band_across`; 0: never), or
     faint_line_rows: int = 70       # this many to a faint waist with a w² line looking within
     #                                 `dim_off` of a touching finger under a first waist
     #                                 without one, or with one where it looks narrower than
@@ -441,6 +443,8 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
       touching fingers (a band of content of about its colour across its lower part makes
       that waist, 40–50 rows above the tip: desktop chat-3 and laptop user 9 on chat-1,
       19–26 mm high; 60 rows for every finger also put a laptop tip 13 mm low), or
+      `faint_gap_rows` where it is wider than a touching one at a first waist that is a band
+      across it (`_band_across`: desktop chat-3 again, the finger 1.18–1.20 wide there), or
       `faint_line_rows` where the first waist has no w² line and the faint one has, looking
       within `dim_off` of a touching finger's width (a very dark finger on black: laptop user
       9, frames 608–610 of seeds 9–11, the faint cap 34–65 rows under the first waist,
@@ -475,7 +479,8 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     waist without one is taken when the finger there is nearer a touching one's width (the
     first waist ended a neck of prediction error: two laptop seed-3 tips 19 and 32 mm low).
     And a first waist with a line stands against a faint one without where the finger looks
-    further from a touching one's width (laptop seed 1, frame 860: 12.6 mm low). A faint waist
+    further from a touching one's width (laptop seed 1, frame 860: 12.6 mm low), but for a
+    band across the finger (`_band_across`: its line is the band's upper edge). A faint waist
     above a first one with neither line is taken where the first looks narrower than
     `neck_ratio` touching fingers and the faint one within `faint_above_off` of one (taken
     under first waists with a line too, it brought desktop frame 323 of four seeds from 9.2–9.7
@@ -522,6 +527,7 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
         # seed 10's frame 889: a stem 14 rows long, 14.9 mm low; held-out seed 15's frame
         # 579, user 9 on black, 16.5 mm).
         return deeper
+    band = _band_across(on, smooth, found, deeper, full, ratio, start_row, params, width_ratio)
     if deeper is not None and width_ratio is not None and deeper[1].fitted != tip.fitted:
         # Of a waist with a w² line and one without, the one where the finger looks nearer a
         # touching one's width: a faint cap above a neck of prediction error, or a fitted tip
@@ -529,13 +535,15 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
         other = _ratio(deeper[1], start_row, width_ratio)
         if deeper[0] < waist and deeper[1].fitted and _off(other) < _off(ratio):
             return deeper
-        if deeper[0] > waist and tip.fitted and _off(other) > _off(ratio):
+        if deeper[0] > waist and tip.fitted and not band and _off(other) > _off(ratio):
             return found
     # A finger wider than a touching one at the first waist ends lower than it, if it touches
     # (a band of the finger's colour across it makes the waist): the faint silhouette may
     # carry it further.
     wide = ratio > params.faint_far_ratio
     reach = params.faint_far_rows if wide else params.faint_rows
+    if band:
+        reach = max(reach, params.faint_gap_rows)
     # A faint round cap as wide as a touching finger's, under a first waist that is no cap's
     # end (no w² line, or one where the finger is far too narrow for a touch), may lie
     # further: a very dark finger on black shows its cap's lower half only faintly (laptop
@@ -563,6 +571,39 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     if top < waist and smooth[top + 1: deeper[0] + 1].max() > smooth[top] + widen:
         return found
     return deeper
+
+
+def _band_across(on: np.ndarray, smooth: np.ndarray, found: tuple[int, _Tip],
+                 deeper: tuple[int, _Tip] | None, full: float, ratio: float, start_row: int,
+                 params: SilhouetteParams, width_ratio: WidthRatio | None) -> bool:
+    """Whether the first waist `found`, where the finger looks `ratio` touching fingers wide,
+    is a band of content across the finger and the faint waist `deeper` its cap's end.
+
+    It is where the finger looks wider than a touching one there, the faint silhouette
+    (`smooth`) still crosses it at `faint_gap_ratio` of the finger's width, the finger comes
+    back strongly under it (the silhouette `on` again at that share of the width) and ends
+    within `faint_min` rows of the faint waist, and the faint waist looks at least
+    `neck_ratio` touching fingers wide. Desktop user 0 on chat-3 touching (145, 105) mm, frame
+    264 of seed 27 and 263 of seed 30: the band 46 rows above the tip, the finger 1.18 and 1.20
+    touching fingers wide there (seed 27's under `faint_far_ratio`; seed 30's with a line,
+    which stood against the faint waist without one), the faint silhouette 0.6 of its width,
+    the finger's lower part half its width and ending a row above the faint waist, 22.6 and
+    22.9 mm high. Under a first waist narrower than a touching finger (laptop user 5
+    on chat-1, frame 927 of seeds 3, 23 and 28; desktop chat-3 at (175, 105) mm, seeds 7, 25
+    and 26), or over a faint stem of prediction error under the finger's end, it is not a
+    band: taken there, six tips at those points went 0.8–18.5 mm further off (with
+    the longer reach alone)."""
+    if params.faint_gap_rows <= 0 or deeper is None or width_ratio is None or ratio <= 1.0 or \
+            deeper[0] <= found[0] + params.faint_min or \
+            smooth[found[0]] < params.faint_gap_ratio * full or \
+            _ratio(deeper[1], start_row, width_ratio) < params.neck_ratio:
+        return False
+    strong = _smooth_widths(_without_specks(on, params.speck_px))
+    lobe = strong[found[0] + 1: deeper[0] + 1]
+    if lobe.size == 0 or float(lobe.max()) < params.faint_gap_ratio * full:
+        return False
+    return any(abs(row - deeper[0]) <= params.faint_min
+               for row, _ in _waists(strong, full, params) if row > found[0])
 
 
 def _inside_faint_cap(smooth: np.ndarray, found: tuple[int, _Tip], deeper: tuple[int, _Tip],
