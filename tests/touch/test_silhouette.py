@@ -1115,7 +1115,8 @@ def test_a_band_across_a_finger_wider_than_a_touching_one_is_crossed_to_the_cap(
     looks 1.09 touching fingers wide; the faint silhouette crosses the band at two thirds of
     the width, and the finger comes back strongly under it and ends where the faint silhouette
     does, 50 rows down (beyond `faint_rows`), 0.8 of a touching finger wide there: the cap's
-    end is the tip (desktop user 0 on chat-3, 47 rows under the band, 22.6–22.9 mm high).
+    end is the tip (desktop user 0 on chat-3: the tip 46 rows under the band, 22.6–22.9 mm
+    high).
     Without `faint_gap_rows`, with the finger under the band changing the view only faintly,
     or with a finger narrower than a touching one at the band, the tip stays at the band."""
     params = SilhouetteParams()

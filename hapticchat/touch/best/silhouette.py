@@ -588,11 +588,10 @@ def _band_across(on: np.ndarray, smooth: np.ndarray, found: tuple[int, _Tip],
     touching fingers wide there (seed 27's under `faint_far_ratio`; seed 30's with a line,
     which stood against the faint waist without one), the faint silhouette 0.6 of its width,
     the finger's lower part half its width and ending a row above the faint waist, 22.6 and
-    22.9 mm high. Under a first waist narrower than a touching finger (laptop user 5
-    on chat-1, frame 927 of seeds 3, 23 and 28; desktop chat-3 at (175, 105) mm, seeds 7, 25
-    and 26), or over a faint stem of prediction error under the finger's end, it is not a
-    band: taken there, six tips at those points went 0.8–18.5 mm further off (with
-    the longer reach alone)."""
+    22.9 mm high. Under a first waist narrower than a touching finger (laptop user 5 on
+    chat-1, frame 927 of seeds 3, 23 and 28; desktop chat-3 at (175, 105) mm, seeds 7, 25 and
+    26), or over a faint stem of prediction error under the finger's end, it is not a band:
+    with the longer reach alone, six tips at those points went 0.8–18.5 mm further off."""
     if params.faint_gap_rows <= 0 or deeper is None or width_ratio is None or ratio <= 1.0 or \
             deeper[0] <= found[0] + params.faint_min or \
             smooth[found[0]] < params.faint_gap_ratio * full or \
