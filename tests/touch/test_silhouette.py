@@ -1137,6 +1137,39 @@ def test_a_band_across_a_finger_wider_than_a_touching_one_is_crossed_to_the_cap(
     assert _faint_waist(seen, on, found, 60.0, 0, 0, params, touching_70px) == found
 
 
+def band_over_stem_change(stem_px: int) -> np.ndarray:
+    """Changes drawn directly: the finger of `band_across_finger_change`, its lower part 44 px
+    wide under the band and its round cap ending at row 110, then a stem of faint change
+    (prediction error) `stem_px` wide under the cap, tapering to its end at row 135; 14 empty
+    rows, then the mirror."""
+    change = band_across_finger_change()
+    change[140:174] = 0.0
+    for row in range(108, 136):
+        half = max(1, round(stem_px / 2 * (136 - row) / 28))
+        change[row, 40 - half: 40 + half] = np.maximum(change[row, 40 - half: 40 + half], 10.0)
+    change[150:184, 10:70] = 40.0
+    return change
+
+
+def test_the_end_of_a_finger_under_a_band_over_a_faint_stem_is_the_tip() -> None:
+    """The band makes the first waist where the finger looks 0.86 touching fingers wide (so
+    no band for `_band_across`); the faint silhouette's waist is the end of the stem, 25 rows
+    under the finger's own end. With the stem at most a quarter of the width, that end is the
+    tip; with a stem 24 px wide (0.4), with `faint_stem_ratio` 0, or with `faint_stem_rows`
+    over the stem's length, the tip stays at the band."""
+    params = SilhouetteParams()
+    on, seen, found = drawn_first_waist(band_over_stem_change(8), params, touching_70px)
+    assert found is not None and found[1].fitted and found[1].v < 61, found
+    _, tip = _faint_waist(seen, on, found, 60.0, 0, 0, params, touching_70px)
+    assert abs(tip.v - 110.5) <= 1.5 and abs(tip.u - 39.5) <= 1.0, tip
+    for changed in (replace(params, faint_stem_ratio=0.0), replace(params, faint_stem_rows=30)):
+        assert _faint_waist(seen, on, found, 60.0, 0, 0, changed, touching_70px) == found
+
+    on, seen, found = drawn_first_waist(band_over_stem_change(24), params, touching_70px)
+    assert found is not None and found[1].v < 61, found
+    assert _faint_waist(seen, on, found, 60.0, 0, 0, params, touching_70px) == found
+
+
 def test_a_faint_cap_meeting_its_mirror_wider_than_the_silhouette_waist_is_followed() -> None:
     """Changes drawn directly: a finger 60 px wide changing the view strongly down to row 86,
     its round cap below only faintly (content of nearly its colour), and its mirror, strong

@@ -78,6 +78,10 @@ class SilhouetteParams:
     faint_mirror_ratio: float = 0.6  # a first waist without a line where the faint silhouette
     #                                 is this share of the finger's width lies in the mirror:
     #                                 a faint waist above it with a line is the tip (0: never)
+    faint_stem_ratio: float = 0.25  # a faint waist reached down a stem narrower than this
+    faint_stem_rows: int = 12       # share of the width and this many rows long under the
+    #                                 finger's own end below a band: that end is the tip
+    #                                 (0: never; `_end_over_stem`)
     faint_from_tip: bool = True     # the faint silhouette must not widen from a first tip's
     #                                 line end down either (a widening under the cap's end is
     #                                 the mirror); below, the tests from the first waist down:
@@ -527,6 +531,10 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
         # seed 10's frame 889: a stem 14 rows long, 14.9 mm low; held-out seed 15's frame
         # 579, user 9 on black, 16.5 mm).
         return deeper
+    stem = _end_over_stem(on, grown, smooth, found, deeper, full, lo, start_row, params,
+                          width_ratio)
+    if stem is not None:
+        return stem
     band = _band_across(on, smooth, found, deeper, full, ratio, start_row, params, width_ratio)
     if deeper is not None and width_ratio is not None and deeper[1].fitted != tip.fitted:
         # Of a waist with a w² line and one without, the one where the finger looks nearer a
@@ -571,6 +579,51 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     if top < waist and smooth[top + 1: deeper[0] + 1].max() > smooth[top] + widen:
         return found
     return deeper
+
+
+def _end_over_stem(on: np.ndarray, grown: np.ndarray, smooth: np.ndarray,
+                   found: tuple[int, _Tip], deeper: tuple[int, _Tip] | None, full: float,
+                   lo: int, start_row: int, params: SilhouetteParams,
+                   width_ratio: WidthRatio | None) -> tuple[int, _Tip] | None:
+    """The finger's own end under a band of content across it, when the faint waist `deeper`
+    lies further down a stem of prediction error; or None.
+
+    As in `_band_across`, the faint silhouette (`grown`, its widths `smooth`) crosses the first
+    waist at `faint_gap_ratio` of the finger's width, and the finger comes back strongly under
+    it (the silhouette `on` at `waist_ratio` of the width) to a waist of its own, the faint
+    silhouette not widening on the way (by more than `faint_widen_ratio` of the width). But
+    the faint silhouette runs on under that end as a stem narrower than `faint_stem_ratio` of
+    the width for `faint_stem_rows` rows or more, down to the faint waist: the end is the tip,
+    placed and measured on the faint silhouette, where the finger looks at least `neck_ratio`
+    touching fingers wide there. Laptop user 5 on chat-1 touching (212.5, 120) mm, seed 31's
+    frame 927: a band 25 rows above the tip, the finger 0.79 touching fingers wide there, its
+    lower part 0.44 of the width, the stem 0.19 of it and 24 rows long, 21.2 mm low. A shorter
+    stem is a dark cap's faint last rows (laptop user 9 on black, 5–9 rows: with any stem, 21
+    tips went 0.6–2.4 mm further off, while desktop chat-4 at (130, 120) mm, over 7 rows, came
+    up to 2.4 mm nearer on 22 seeds); without the stem (any end under a band), 194 reports
+    moved, twenty of them to 10–16 mm off."""
+    waist = found[0]
+    if params.faint_stem_ratio <= 0 or deeper is None or width_ratio is None or \
+            smooth[waist] < params.faint_gap_ratio * full:
+        return None
+    strong = _smooth_widths(_without_specks(on, params.speck_px))
+    # Soft waists are wiggles of the width inside the finger's lower part.
+    ends = [row for row, soft in _waists(strong, full, params)
+            if not soft and waist + params.faint_min < row < deeper[0] - params.faint_min]
+    if not ends:
+        return None
+    end = ends[0]
+    if deeper[0] - end < params.faint_stem_rows or \
+            float(strong[waist + 1: end + 1].max()) < params.waist_ratio * full or \
+            float(smooth[waist + 1: end + 1].max()) > \
+            smooth[waist] + params.faint_widen_ratio * full or \
+            float(smooth[end + params.faint_min: deeper[0] + 1].max()) > \
+            params.faint_stem_ratio * full:
+        return None
+    tip = _tip_at(grown, grown.sum(axis=1).astype(np.float64), end, full, lo, params)
+    if tip is None or _ratio(tip, start_row, width_ratio) < params.neck_ratio:
+        return None
+    return end, tip
 
 
 def _band_across(on: np.ndarray, smooth: np.ndarray, found: tuple[int, _Tip],
