@@ -598,10 +598,10 @@ def _end_over_stem(on: np.ndarray, grown: np.ndarray, smooth: np.ndarray,
     touching fingers wide there. Laptop user 5 on chat-1 touching (212.5, 120) mm, seed 31's
     frame 927: a band 25 rows above the tip, the finger 0.79 touching fingers wide there, its
     lower part 0.44 of the width, the stem 0.19 of it and 24 rows long, 21.2 mm low. A shorter
-    stem is a dark cap's faint last rows (laptop user 9 on black, 5–9 rows: with any stem, 21
-    tips went 0.6–2.4 mm further off, while desktop chat-4 at (130, 120) mm, over 7 rows, came
-    up to 2.4 mm nearer on 22 seeds); without the stem (any end under a band), 194 reports
-    moved, twenty of them to 10–16 mm off."""
+    stem is a dark cap's faint last rows (laptop user 9 on black, 5–9 rows on the three looked
+    at: with any stem, 21 tips went 0.6–2.4 mm further off, while desktop chat-4 at (130, 120)
+    mm, 7 rows on seed 0, came up to 2.4 mm nearer on 22 seeds); without the stem (any end
+    under a band), 194 reports moved, twenty of them to 10–16 mm off."""
     waist = found[0]
     if params.faint_stem_ratio <= 0 or deeper is None or width_ratio is None or \
             smooth[waist] < params.faint_gap_ratio * full:
