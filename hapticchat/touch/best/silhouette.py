@@ -79,9 +79,9 @@ class SilhouetteParams:
     #                                 is this share of the finger's width lies in the mirror:
     #                                 a faint waist above it with a line is the tip (0: never)
     faint_stem_ratio: float = 0.25  # a faint waist reached down a stem narrower than this
-    faint_stem_rows: int = 12       # share of the width and this many rows long under the
-    #                                 finger's own end below a band: that end is the tip
-    #                                 (0: never; `_end_over_stem`)
+    faint_stem_rows: int = 12       # share of the width and at least this many rows long,
+    #                                 under the finger's own end below a band: that end is the
+    #                                 tip (0: never; `_end_over_stem`)
     faint_from_tip: bool = True     # the faint silhouette must not widen from a first tip's
     #                                 line end down either (a widening under the cap's end is
     #                                 the mirror); below, the tests from the first waist down:
