@@ -531,11 +531,20 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
         # seed 10's frame 889: a stem 14 rows long, 14.9 mm low; held-out seed 15's frame
         # 579, user 9 on black, 16.5 mm).
         return deeper
-    stem = _end_over_stem(on, grown, smooth, found, deeper, full, lo, start_row, params,
+    # A first waist the faint silhouette crosses wide may be a band of content across the
+    # finger: both tests of that read the strong silhouette's widths and waists.
+    strong: _Strong | None = None
+    if deeper is not None and width_ratio is not None and \
+            (params.faint_stem_ratio > 0 or params.faint_gap_rows > 0) and \
+            smooth[waist] >= params.faint_gap_ratio * full:
+        widths = _smooth_widths(_without_specks(on, params.speck_px))
+        strong = widths, list(_waists(widths, full, params))
+    stem = _end_over_stem(strong, grown, smooth, found, deeper, full, lo, start_row, params,
                           width_ratio)
     if stem is not None:
         return stem
-    band = _band_across(on, smooth, found, deeper, full, ratio, start_row, params, width_ratio)
+    band = _band_across(strong, smooth, found, deeper, full, ratio, start_row, params,
+                        width_ratio)
     if deeper is not None and width_ratio is not None and deeper[1].fitted != tip.fitted:
         # Of a waist with a w² line and one without, the one where the finger looks nearer a
         # touching one's width: a faint cap above a neck of prediction error, or a fitted tip
@@ -581,7 +590,11 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
     return deeper
 
 
-def _end_over_stem(on: np.ndarray, grown: np.ndarray, smooth: np.ndarray,
+# The strong silhouette's smoothed widths and its waists (row, soft), top down.
+_Strong = tuple[np.ndarray, list[tuple[int, bool]]]
+
+
+def _end_over_stem(strong: _Strong | None, grown: np.ndarray, smooth: np.ndarray,
                    found: tuple[int, _Tip], deeper: tuple[int, _Tip] | None, full: float,
                    lo: int, start_row: int, params: SilhouetteParams,
                    width_ratio: WidthRatio | None) -> tuple[int, _Tip] | None:
@@ -589,8 +602,9 @@ def _end_over_stem(on: np.ndarray, grown: np.ndarray, smooth: np.ndarray,
     lies further down a stem of prediction error; or None.
 
     As in `_band_across`, the faint silhouette (`grown`, its widths `smooth`) crosses the first
-    waist at `faint_gap_ratio` of the finger's width, and the finger comes back strongly under
-    it (the silhouette `on` at `waist_ratio` of the width) to a waist of its own, the faint
+    waist at `faint_gap_ratio` of the finger's width (`strong` is None where it does not), and
+    the finger comes back strongly under it (the silhouette's widths in `strong` at
+    `waist_ratio` of the width) to a waist of its own, the faint
     silhouette not widening on the way (by more than `faint_widen_ratio` of the width). But
     the faint silhouette runs on under that end as a stem narrower than `faint_stem_ratio` of
     the width for `faint_stem_rows` rows or more, down to the faint waist: the end is the tip,
@@ -603,18 +617,17 @@ def _end_over_stem(on: np.ndarray, grown: np.ndarray, smooth: np.ndarray,
     mm, 7 rows on seed 0, came up to 2.4 mm nearer on 22 seeds); without the stem (any end
     under a band), 194 reports moved, twenty of them to 10–16 mm off."""
     waist = found[0]
-    if params.faint_stem_ratio <= 0 or deeper is None or width_ratio is None or \
-            smooth[waist] < params.faint_gap_ratio * full:
+    if params.faint_stem_ratio <= 0 or strong is None or deeper is None or width_ratio is None:
         return None
-    strong = _smooth_widths(_without_specks(on, params.speck_px))
+    widths, waists = strong
     # Soft waists are wiggles of the width inside the finger's lower part.
-    ends = [row for row, soft in _waists(strong, full, params)
+    ends = [row for row, soft in waists
             if not soft and waist + params.faint_min < row < deeper[0] - params.faint_min]
     if not ends:
         return None
     end = ends[0]
     if deeper[0] - end < params.faint_stem_rows or \
-            float(strong[waist + 1: end + 1].max()) < params.waist_ratio * full or \
+            float(widths[waist + 1: end + 1].max()) < params.waist_ratio * full or \
             float(smooth[waist + 1: end + 1].max()) > \
             smooth[waist] + params.faint_widen_ratio * full or \
             float(smooth[end + params.faint_min: deeper[0] + 1].max()) > \
@@ -626,15 +639,16 @@ def _end_over_stem(on: np.ndarray, grown: np.ndarray, smooth: np.ndarray,
     return end, tip
 
 
-def _band_across(on: np.ndarray, smooth: np.ndarray, found: tuple[int, _Tip],
+def _band_across(strong: _Strong | None, smooth: np.ndarray, found: tuple[int, _Tip],
                  deeper: tuple[int, _Tip] | None, full: float, ratio: float, start_row: int,
                  params: SilhouetteParams, width_ratio: WidthRatio | None) -> bool:
     """Whether the first waist `found`, where the finger looks `ratio` touching fingers wide,
     is a band of content across the finger and the faint waist `deeper` its cap's end.
 
     It is where the finger looks wider than a touching one there, the faint silhouette
-    (`smooth`) still crosses it at `faint_gap_ratio` of the finger's width, the finger comes
-    back strongly under it (the silhouette `on` again at that share of the width) and ends
+    (`smooth`) still crosses it at `faint_gap_ratio` of the finger's width (`strong` is None
+    where it does not), the finger comes back strongly under it (the silhouette's widths in
+    `strong` again at that share of the width) and ends
     within `faint_min` rows of the faint waist, and the faint waist looks at least
     `neck_ratio` touching fingers wide. Desktop user 0 on chat-3 touching (145, 105) mm, frame
     264 of seed 27 and 263 of seed 30: the band 46 rows above the tip, the finger 1.18 and 1.20
@@ -645,17 +659,16 @@ def _band_across(on: np.ndarray, smooth: np.ndarray, found: tuple[int, _Tip],
     chat-1, frame 927 of seeds 3, 23 and 28; desktop chat-3 at (175, 105) mm, seeds 7, 25 and
     26), or over a faint stem of prediction error under the finger's end, it is not a band:
     with the longer reach alone, six tips at those points went 0.8–18.5 mm further off."""
-    if params.faint_gap_rows <= 0 or deeper is None or width_ratio is None or ratio <= 1.0 or \
-            deeper[0] <= found[0] + params.faint_min or \
-            smooth[found[0]] < params.faint_gap_ratio * full or \
+    if params.faint_gap_rows <= 0 or strong is None or deeper is None or \
+            width_ratio is None or ratio <= 1.0 or deeper[0] <= found[0] + params.faint_min or \
             _ratio(deeper[1], start_row, width_ratio) < params.neck_ratio:
         return False
-    strong = _smooth_widths(_without_specks(on, params.speck_px))
-    lobe = strong[found[0] + 1: deeper[0] + 1]
+    widths, waists = strong
+    lobe = widths[found[0] + 1: deeper[0] + 1]
     if lobe.size == 0 or float(lobe.max()) < params.faint_gap_ratio * full:
         return False
     return any(abs(row - deeper[0]) <= params.faint_min
-               for row, _ in _waists(strong, full, params) if row > found[0])
+               for row, _ in waists if row > found[0])
 
 
 def _inside_faint_cap(smooth: np.ndarray, found: tuple[int, _Tip], deeper: tuple[int, _Tip],
