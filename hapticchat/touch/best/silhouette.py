@@ -108,6 +108,10 @@ class SilhouetteParams:
     hourglass_ratio: float = 0.45   # or lowest under this share with the width back to
     hourglass_back: float = 0.9     # this share of it within this many rows above and
     hourglass_rows: int = 25        # below (a cap meeting its mirror wide)
+    stem_ratio: float = 0.1         # a waist at the end of a stem narrower than this share
+    stem_rows: int = 12             # of the width and this many rows long or more gives way
+    stem_tip_ratio: float = 1.3     # to its top where the finger looks at most this many
+    #                                 touching fingers wide there
     rise_ratio: float = 0.15        # the mirror has begun where the width rises by this share,
     soft_rise_ratio: float = 0.06   # or by this share when the cap above gives a w² line
     fit_lo: float = 0.15            # w² is fitted where w/width lies within [fit_lo, fit_hi]
@@ -334,6 +338,17 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
         if tip is None:
             continue
         ratio = _ratio(tip, start_row, width_ratio)
+        top = _stem_top(smooth, waist, full, params) if width_ratio is not None else None
+        if top is not None:
+            # A waist at the end of a thin stem under the cap: the stem is no cap (a round
+            # cap is that narrow for a row or two), but a mirror seen through a gap in bright
+            # content, or prediction error. Where the finger looks as wide as a touching one
+            # at its top, the cap ended there.
+            above = _tip_at(on, counts, top, full, lo, params)
+            if above is not None and \
+                    _ratio(above, start_row, width_ratio) <= params.stem_tip_ratio:
+                waist, tip = top, above
+                ratio = _ratio(tip, start_row, width_ratio)
         if lined is not None:
             # A soft waist with a line at the top of a neck as wide as the finger's middle,
             # whose end has a mirror as wide as a touching finger: the neck's end is the tip.
@@ -380,6 +395,19 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
     if lined is not None:
         return lined
     return None if aside is None else (aside[1], aside[2])
+
+
+def _stem_top(smooth: np.ndarray, waist: int, full: float,
+              params: SilhouetteParams) -> int | None:
+    """The top row of a stem narrower than `stem_ratio` of the width running at least
+    `stem_rows` rows down to `waist`, or None."""
+    if params.stem_rows <= 0:
+        return None
+    top = waist
+    limit = params.stem_ratio * full
+    while top > 0 and smooth[top - 1] < limit:
+        top -= 1
+    return top if waist - top >= params.stem_rows else None
 
 
 def _mirror_ratio(smooth: np.ndarray, waist: int, tip: _Tip, start_row: int,
