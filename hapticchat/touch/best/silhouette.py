@@ -352,7 +352,8 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
         if lined is not None:
             # A soft waist with a line at the top of a neck as wide as the finger's middle,
             # whose end has a mirror as wide as a touching finger: the neck's end is the tip.
-            if not soft and ratio < params.neck_ratio and \
+            # (A waist moved up a stem can lie above the soft one: no neck between them.)
+            if not soft and ratio < params.neck_ratio and waist > lined[0] and \
                     float(smooth[lined[0] + 1: waist + 1].mean()) >= \
                     params.lined_neck_share * full and \
                     params.soft_near_lo <= _mirror_ratio(smooth, waist, tip, start_row, params,
