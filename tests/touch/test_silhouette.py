@@ -1017,11 +1017,14 @@ def test_a_cap_meeting_its_mirror_wide_is_a_waist() -> None:
     assert narrow_only is not None and narrow_only[1].v > 170, narrow_only
 
 
-def stem_change(top_px: float, end_px: float) -> np.ndarray:
+def stem_change(top_px: float, end_px: float, square: bool = False) -> np.ndarray:
     """A change map drawn directly: the finger of `drawn_finger_change`, its cap ending at row
-    110, then a stem narrowing from `top_px` to `end_px` wide down to row 159 (its mirror seen
-    through a thin gap in bright content), and the mirror widening from row 163."""
+    110 (or, `square`, the finger its full width down to there), then a stem narrowing from
+    `top_px` to `end_px` wide down to row 159 (its mirror seen through a thin gap in bright
+    content), and the mirror widening from row 163."""
     change = drawn_finger_change(cap_level=50.0)
+    if square:
+        change[80:110, 10:70] = 50.0
     for row, width in zip(range(110, 160), np.linspace(top_px, end_px, 50).tolist(),
                           strict=True):
         left = round(39.5 - width / 2.0)
@@ -1037,17 +1040,18 @@ def stem_change(top_px: float, end_px: float) -> np.ndarray:
 def test_a_waist_at_the_end_of_a_thin_stem_under_the_cap_is_the_stem_top() -> None:
     """The width falls under `waist_ratio` at the cap's end and rises by `rise_ratio` only
     where the mirror widens, 53 rows lower: the narrowest row, the waist, is the stem's end.
-    A stem narrower than `stem_ratio` (0.1) of the finger is no cap: where the finger looks as
-    wide as a touching one there, the tip is its top, within a row of the cap's end. With
-    `stem_rows` 0, a stem 16 to 8 px wide (0.27 to 0.13 of the finger), or the finger looking
-    wider than `stem_tip_ratio` touching fingers at the top, the waist stays at the stem's
-    end."""
+    A stem narrower than `stem_ratio` (0.1) of the finger is no cap: where the cap's w² line
+    ends at its top and the finger looks as wide as a touching one there, the tip is its top,
+    within a row of the cap's end. With `stem_rows` 0, a stem 16 to 8 px wide (0.27 to 0.13 of
+    the finger), the finger looking wider than `stem_tip_ratio` touching fingers at the top,
+    or no round cap above it (no line), the waist stays at the stem's end."""
     params = SilhouetteParams()
     _, _, found = drawn_first_waist(stem_change(5.0, 2.0), params, touching_60px)
     assert found is not None and abs(found[1].v - 110.5) <= 1.5, found
     for change, changed in ((stem_change(5.0, 2.0), replace(params, stem_rows=0)),
                             (stem_change(5.0, 2.0), replace(params, stem_tip_ratio=0.9)),
-                            (stem_change(16.0, 8.0), params)):
+                            (stem_change(16.0, 8.0), params),
+                            (stem_change(5.0, 2.0, square=True), params)):
         _, _, found = drawn_first_waist(change, changed, touching_60px)
         assert found is not None and found[1].v > 150, found
 

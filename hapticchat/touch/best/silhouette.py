@@ -110,8 +110,8 @@ class SilhouetteParams:
     hourglass_rows: int = 25        # below (a cap meeting its mirror wide)
     stem_ratio: float = 0.1         # a waist at the end of a stem narrower than this share
     stem_rows: int = 12             # of the width and this many rows long or more gives way
-    stem_tip_ratio: float = 1.3     # to its top where the finger looks at most this many
-    #                                 touching fingers wide there
+    stem_tip_ratio: float = 1.3     # to its top where the cap's w² line ends there and the
+    #                                 finger looks at most this many touching fingers wide
     rise_ratio: float = 0.15        # the mirror has begun where the width rises by this share,
     soft_rise_ratio: float = 0.06   # or by this share when the cap above gives a w² line
     fit_lo: float = 0.15            # w² is fitted where w/width lies within [fit_lo, fit_hi]
@@ -342,10 +342,11 @@ def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: fl
         if top is not None:
             # A waist at the end of a thin stem under the cap: the stem is no cap (a round
             # cap is that narrow for a row or two), but a mirror seen through a gap in bright
-            # content, or prediction error. Where the finger looks as wide as a touching one
-            # at its top, the cap ended there.
+            # content, or prediction error. Where the cap's line ends at its top and the
+            # finger looks as wide as a touching one there, the cap ended there (without the
+            # line, laptop seed 16's frame 857: a neck under the tip, 0.28 → 9.7 mm).
             above = _tip_at(on, counts, top, full, lo, params)
-            if above is not None and \
+            if above is not None and above.fitted and \
                     _ratio(above, start_row, width_ratio) <= params.stem_tip_ratio:
                 waist, tip = top, above
                 ratio = _ratio(tip, start_row, width_ratio)
