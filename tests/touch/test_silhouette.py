@@ -117,6 +117,22 @@ def test_a_hovering_finger_leaves_unchanged_screen_under_its_tip() -> None:
     assert found.mirror_contrast is not None and found.mirror_contrast < 1.0
 
 
+def test_a_mirror_seen_only_through_a_thin_dark_stripe_is_a_touch() -> None:
+    """A white screen hides the mirror (its light adds nothing there) but for a dark stripe
+    3 px wide under the tip, where it shows as a stem joined to the cap (5 px with the blur).
+    The change under the tip is measured over the stem: a touch (the stem's top is the tip by
+    step 39, the finger looking as wide as a touching one there). Hovering 20 rows over the
+    same screen, the stem begins under a gap, and the finger is no touch."""
+    screen = flat_screen((255, 255, 255))
+    screen[:, 98:101] = (40, 40, 40)
+    for gap_rows, touching in ((0, True), (20, False)):
+        found = silhouette_tip(scene(screen, 120, gap_rows=gap_rows), exact(screen), LEFT,
+                               RIGHT, START, SilhouetteParams(), touching_60px)
+        assert found is not None and abs(found.tip_v_px - 120.5) <= 1.5, found
+        assert found.mirror_contrast is not None, found
+        assert (found.mirror_contrast >= 1.0) == touching, (gap_rows, found)
+
+
 def test_content_of_the_finger_colour_behind_it_does_not_end_it() -> None:
     """A band of the screen behind the finger has the finger's colour: there the finger is no
     change at all, but the width drops abruptly, not as a round cap, so the tip lies below."""

@@ -291,7 +291,30 @@ def silhouette_tip(image: np.ndarray, expect: ExpectFn, left: int, right: int,
         found = _rim_end(seen, counts, found, lo, start_row, params, width_ratio)
     waist, tip = found
     contrast = _mirror_contrast(image, expect, tip.u, start_row + tip.v, tip.width, params)
+    under = _stem_under(on, waist, full, lo, params)
+    if under is not None and contrast is not None:
+        # A tip on a thin stem (step 39) may meet its mirror only through the stem's gap in
+        # bright content: the change under it measured there counts too (laptop user 9 on
+        # chat-1 at (182.5, 70) mm, failures on 6 seeds, 0.2–0.4 mm; taken alone, it made
+        # 8 touches failures where the stem is prediction error under a mirror shown wide).
+        stem = _mirror_contrast(image, expect, tip.u, start_row + tip.v, tip.width, params,
+                                under)
+        contrast = contrast if stem is None else max(contrast, stem)
     return SilhouetteTip(tip.u, start_row + tip.v, tip.width, contrast, waist)
+
+
+def _stem_under(on: np.ndarray, waist: int, full: float, lo: int,
+                params: SilhouetteParams) -> tuple[float, float] | None:
+    """(centre column, half width) of a stem narrower than `stem_ratio` of the width running
+    on at least `stem_rows` rows right under `waist`, or None."""
+    rows = on[waist + 1: waist + 1 + params.stem_rows]
+    if params.stem_rows <= 0 or rows.shape[0] < params.stem_rows:
+        return None
+    widths = rows.sum(axis=1)
+    if not ((widths > 0) & (widths < params.stem_ratio * full)).all():
+        return None
+    centre = float(np.median((rows * np.arange(on.shape[1])).sum(axis=1) / widths))
+    return lo + centre, max(float(np.median(widths)) / 2.0, 2.0)
 
 
 def _first_waist(on: np.ndarray, counts: np.ndarray, clean: np.ndarray, full: float, lo: int,
@@ -1617,14 +1640,16 @@ def _lowest_row(smooth: np.ndarray, first: int, end: int, lowest: float) -> int:
 
 
 def _mirror_contrast(image: np.ndarray, expect: ExpectFn, tip_u: float, tip_v: float,
-                     width_px: float, params: SilhouetteParams) -> float | None:
+                     width_px: float, params: SilhouetteParams,
+                     under_px: tuple[float, float] | None = None) -> float | None:
     """Median change right under the tip over that beside the finger in the same rows.
 
     A touching fingertip meets its mirror image in the glass, which adds a share of the
     finger's light to the screen right under the tip (faint for a dark finger, but above the
     prediction's error beside it); a hovering finger leaves a gap of unchanged screen of about
-    2 · hover · (width_px / width_mm) rows there. None when the rows or the sides are outside
-    the image."""
+    2 · hover · (width_px / width_mm) rows there. `under_px` (centre column, half width) are
+    the columns to measure under the tip where it is not the tip's middle (a stem's). None
+    when the rows or the sides are outside the image."""
     height, width = image.shape[:2]
     rows = max(params.mirror_min_rows, round(params.mirror_rows_per_width * width_px))
     v0 = int(np.ceil(tip_v)) + params.mirror_skip_px
@@ -1637,8 +1662,11 @@ def _mirror_contrast(image: np.ndarray, expect: ExpectFn, tip_u: float, tip_v: f
     b0, b1 = max(v0 - m, 0), min(v1 + m, height)
     change = change_map(image, expect, b0, b1, a0, a1, params.shift_px)[v0 - b0: v1 - b0]
     centre = tip_u - a0
-    half = max(2.0, width_px / 4.0)
-    u0, u1 = max(int(centre - half), 0), min(int(np.ceil(centre + half)) + 1, change.shape[1])
+    # The columns under the tip: its middle, or those of a stem (the sides stay the finger's).
+    under_centre, half = (centre, max(2.0, width_px / 4.0)) if under_px is None else \
+        (under_px[0] - a0, under_px[1])
+    u0, u1 = max(int(under_centre - half), 0), min(int(np.ceil(under_centre + half)) + 1,
+                                                   change.shape[1])
     near = params.side_near * width_px
     sides = [change[:, : max(int(centre - near), 0)],
              change[:, min(int(centre + near), change.shape[1]):]]
