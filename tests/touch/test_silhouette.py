@@ -988,6 +988,16 @@ def drawn_finger_change(cap_level: float) -> np.ndarray:
     return change
 
 
+def draw_mirror(change: np.ndarray, top_row: int, centre_row: int) -> None:
+    """Draw into `change` the mirror of the finger of `drawn_finger_change`, changing the view
+    by 40 from `top_row` down: a round cap (radius 30) about `centre_row`, the finger's full
+    width below it."""
+    mirror = np.zeros(change.shape, np.uint8)
+    cv2.circle(mirror, (39, centre_row), 30, 1, -1)
+    change[top_row:][mirror[top_row:] > 0] = 40.0
+    change[centre_row:, 10:70] = 40.0
+
+
 def changes_of(change: np.ndarray) -> _Changes:
     """`change` as the silhouette's changes of rows 0.. (the frame and prediction unused)."""
     rows, cols = change.shape
@@ -1045,11 +1055,7 @@ def stem_change(top_px: float, end_px: float, square: bool = False) -> np.ndarra
                           strict=True):
         left = round(39.5 - width / 2.0)
         change[row, left: left + round(width)] = 40.0
-    mirror = np.zeros(change.shape, np.uint8)
-    cv2.circle(mirror, (39, 193), 30, 1, -1)
-    mirror[:163] = 0
-    change[mirror > 0] = 40.0
-    change[193:, 10:70] = 40.0
+    draw_mirror(change, 163, 193)
     return change
 
 
@@ -1237,11 +1243,7 @@ def test_a_faint_cap_meeting_its_mirror_wider_than_the_silhouette_waist_is_follo
     change = drawn_finger_change(cap_level=10.0)  # over the faint level, under the change level
     change[80:87][change[80:87] > 0] = 50.0
     change[108:] = 0.0
-    mirror = np.zeros(change.shape, np.uint8)
-    cv2.circle(mirror, (39, 136), 30, 1, -1)
-    mirror[:108] = 0
-    change[mirror > 0] = 40.0
-    change[136:, 10:70] = 40.0
+    draw_mirror(change, 108, 136)
     params = SilhouetteParams()
     on = change >= params.change_level
     seen = changes_of(change)
@@ -1297,10 +1299,7 @@ def cap_hidden_in_a_band(shift_px: int = 0) -> _Changes:
     cap = np.zeros(change.shape, np.uint8)
     cv2.circle(cap, (39 + shift_px, 80), 30, 1, -1)
     change[103:111][cap[103:111] > 0] = 40.0
-    mirror = np.zeros(change.shape, np.uint8)
-    cv2.circle(mirror, (39, 141), 30, 1, -1)
-    change[111:][mirror[111:] > 0] = 40.0
-    change[141:, 10:70] = 40.0
+    draw_mirror(change, 111, 141)
     rows, cols = change.shape
     empty = np.full((rows + 4, cols, 3), 40.0, np.float32)   # prediction rows −2 .. rows + 1
     empty[94 + 2: 103 + 2] = 120.0
@@ -1614,11 +1613,7 @@ def test_a_first_tip_whose_line_ends_inside_a_faint_cap_narrowing_to_its_mirror_
         if strong >= 2.0:
             left = round(39.5 - strong / 2.0)
             change[row, left: left + round(strong)] = 50.0
-    mirror = np.zeros(change.shape, np.uint8)
-    cv2.circle(mirror, (39, 138), 30, 1, -1)
-    mirror[:110] = 0
-    change[mirror > 0] = 40.0
-    change[138:, 10:70] = 40.0
+    draw_mirror(change, 110, 138)
 
     touching_at_110 = touching_60px_at(110.0)
     params = SilhouetteParams()
