@@ -1,5 +1,5 @@
-"""The silhouette's mask on drawn scenes: the change map, holes filled, thin pieces, strips and
-specks dropped, and the change grown chunk by chunk; numbers asserted."""
+"""The silhouette's mask on drawn scenes: the change map, holes filled, thin pieces and strips
+dropped, the change grown chunk by chunk, and the median every part uses; numbers asserted."""
 
 from __future__ import annotations
 
