@@ -81,6 +81,33 @@ def test_a_faint_stem_without_a_line_under_a_fitted_tip_does_not_carry_it_down()
     assert stem[0] > 130, stem
 
 
+def narrower_below(u: float, v: float, width: float) -> float:
+    """A touching finger 86 px wide at row 110, a px wider every row further down: the drawn
+    finger looks 0.7 touching fingers wide at its cap's end and narrower below it."""
+    return width / (86.0 + (v - 110.0))
+
+
+def test_a_finger_too_narrow_at_its_first_waist_is_not_carried_down_to_look_narrower() -> None:
+    """The drawing of the faint stem above: a first waist without a line at the cap's end, the
+    faint stem under it down to row 134. Where a touching finger would look as wide as this
+    one, the stem's end is taken; where the finger already looks 0.7 touching fingers wide at
+    its first waist, and narrower still at the stem's end, the first waist stands (a touching
+    tip lower down would look wider)."""
+    change = drawn_finger_change(cap_level=50.0)
+    change[108:] = 0.0
+    change[108:134, 32:48] = 10.0               # over the faint level, under the change level
+    change[140:174, 10:70] = 40.0
+    params = SilhouetteParams()
+    on, seen, found = drawn_first_waist(change, params, touching_60px)
+    assert found is not None
+    unfitted = (found[0], replace(found[1], fitted=False))
+    assert 0.65 <= narrower_below(unfitted[1].u, unfitted[1].v, unfitted[1].width) <= 0.75
+    assert _faint_waist(seen, on, unfitted, 60.0, 0, 0, params, touching_60px)[0] > 130
+    assert _faint_waist(seen, on, unfitted, 60.0, 0, 0, params, narrower_below) == unfitted
+    always = replace(params, faint_narrow_ratio=0.0)
+    assert _faint_waist(seen, on, unfitted, 60.0, 0, 0, always, narrower_below)[0] > 130
+
+
 def test_a_faint_gap_across_the_cap_is_crossed_though_the_cap_widens_below_it() -> None:
     """Changes drawn directly: a finger 60 px wide, its round cap ending at row 110 and its
     mirror from row 140. Content hides the cap's sides over rows 84–91 and crosses the whole

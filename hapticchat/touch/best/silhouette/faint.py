@@ -61,6 +61,12 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
       seeds 0–3). Where it is narrower there, the tip is a true waist with a faint lobe below
       it (0.08 of the width for every finger put two seed-0 tips 12.3 and 12.5 mm low and
       lost a third).
+    Nor is a first waist where the finger already looks narrower than `faint_narrow_ratio`
+    touching fingers carried down to a faint waist where it looks narrower still (a touching
+    tip lower down would look wider): over seeds 0–36 and the tilts, 48 reports nearer (179 mm
+    in all, 3 failures made touches) and 36 further (34 mm, none by more than 2.4 mm); 0.8
+    moved 7 more nearer (18 mm) and 18 more further (13 mm); 0.7, on the frames 0.8 moved,
+    27 nearer (65 mm) and 26 further (24 mm).
     Its waist is looked for under `faint_waist_ratio` of the finger's width, not the
     silhouette's `waist_ratio`: the faint cap meets its mirror wider than the changed one
     narrows (laptop user 3 on chat-1, frame 800 of seeds 4 and 5: the cap hidden in a gap of
@@ -163,6 +169,15 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
             waist + params.faint_min < deeper[0] or
             _inside_faint_cap(smooth, found, deeper, full, ratio, start_row, params,
                               width_ratio)):
+        return found
+    if params.faint_narrow_ratio > 0 and width_ratio is not None and \
+            ratio < params.faint_narrow_ratio and \
+            _ratio(deeper[1], start_row, width_ratio) < ratio:
+        # A touching finger's tip lower down would look wider, not narrower: the faint
+        # silhouette under a finger already too narrow is its mirror or prediction error
+        # (desktop user 0 on chat-1 at (220, 180) mm, frame 86 of seeds 2, 13 and 24: 13 rows
+        # down a faint lobe, 10.9–11.9 → 3.2 mm; laptop user 7 on black at 180 mm down: three
+        # failures → 1.9–2.7 mm).
         return found
     gap = smooth[waist] >= params.faint_gap_ratio * full
     widen = params.faint_widen_ratio * full if wide or gap else 0.0

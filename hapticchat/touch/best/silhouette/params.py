@@ -59,6 +59,9 @@ class SilhouetteParams:
     #                                 the faint silhouette is still this share of the width
     #                                 and narrows from there on (0: never; `_inside_faint_cap`)
     faint_waist_ratio: float = 0.5  # the faint silhouette's cap has begun below this share
+    faint_narrow_ratio: float = 0.75  # a first waist where the finger looks narrower than
+    #                                 this many touching fingers is not carried down to a faint
+    #                                 one where it looks narrower still (0: it may be)
     dim_off: float = 0.2            # a tip without a cap line where the finger looks this far
     #                                 (|log| of the width ratio) from a touching one is looked
     dim_noise_ratio: float = 3.0    # for again with pixels changed this many times the noise
