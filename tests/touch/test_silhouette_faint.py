@@ -62,16 +62,23 @@ def test_a_faint_cap_with_a_line_above_an_unfitted_waist_is_the_tip() -> None:
             assert abs(tip.v - 110.5) <= 1.5 and tip.fitted, tip
 
 
+def faint_stem_change() -> np.ndarray:
+    """The finger of `drawn_finger_change` changing the view strongly down to row 108 of its
+    round cap, then faintly as a stem 16 px wide down to row 134, then its mirror from row 140."""
+    change = drawn_finger_change(cap_level=50.0)
+    change[108:] = 0.0
+    change[108:134, 32:48] = 10.0               # over the faint level, under the change level
+    change[140:174, 10:70] = 40.0
+    return change
+
+
 def test_a_faint_stem_without_a_line_under_a_fitted_tip_does_not_carry_it_down() -> None:
     """Changes drawn directly: the finger changes the view strongly down to row 108 of its
     round cap (a waist with a w² line, the tip at 110.8), then faintly as a stem 16 px wide down
     to row 134 (prediction error), then the mirror. The faint silhouette's waist at the stem's
     end has no line and a width a quarter of a touching finger's: the fitted tip stands. A
     first waist without a line of its own gives way to it."""
-    change = drawn_finger_change(cap_level=50.0)
-    change[108:] = 0.0
-    change[108:134, 32:48] = 10.0               # over the faint level, under the change level
-    change[140:174, 10:70] = 40.0
+    change = faint_stem_change()
     params = SilhouetteParams()
     on, seen, found = drawn_first_waist(change, params, touching_60px)
     assert found is not None and found[1].fitted and abs(found[1].v - 110.5) <= 1.5, found
@@ -93,10 +100,7 @@ def test_a_finger_too_narrow_at_its_first_waist_is_not_carried_down_to_look_narr
     one, the stem's end is taken; where the finger already looks 0.7 touching fingers wide at
     its first waist, and narrower still at the stem's end, the first waist stands (a touching
     tip lower down would look wider)."""
-    change = drawn_finger_change(cap_level=50.0)
-    change[108:] = 0.0
-    change[108:134, 32:48] = 10.0               # over the faint level, under the change level
-    change[140:174, 10:70] = 40.0
+    change = faint_stem_change()
     params = SilhouetteParams()
     on, seen, found = drawn_first_waist(change, params, touching_60px)
     assert found is not None
