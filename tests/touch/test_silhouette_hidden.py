@@ -90,27 +90,29 @@ def test_a_finger_back_under_a_neck_below_a_waist_without_a_line_ends_at_its_own
         assert kept.v == 50.5, kept
 
 
-def cap_hidden_in_a_band(shift_px: int = 0) -> _Changes:
+def cap_hidden_in_a_band(shift_px: int = 0, band: tuple[int, int] = (94, 103)) -> _Changes:
     """Changes drawn directly (200 × 80), with the frame and prediction of a band: a finger 60
     px wide changing the view strongly down to row 80, its round cap ending at row 110 and its
-    mirror from row 111. A band of the finger's colour in the prediction (rows 94–102) hides
-    the cap's lower half: the change fades into it from the sides (to row 93), nothing changes
-    in the band, and the cap's last rows (103–110) show again, `shift_px` to the right. The
-    frame keeps neither of the band's edges in the 14 columns under the cap's middle."""
+    mirror from row 111. A band of the finger's colour in the prediction (rows `band`, 94–102)
+    hides the cap's lower half: the change fades into it from the sides (to the row above
+    it), nothing changes in the band, and the cap's last rows (from the band's end to 110)
+    show again, `shift_px` to the right. The frame keeps neither of the band's edges in the
+    14 columns under the cap's middle."""
+    top, end = band
     change = np.zeros((200, 80), np.float32)
     change[:80, 10:70] = 50.0
     faded = np.zeros(change.shape, np.uint8)
-    cv2.ellipse(faded, (39, 80), (30, 13), 0, 0, 180, 1, -1)
-    change[80:94][faded[80:94] > 0] = 50.0
+    cv2.ellipse(faded, (39, 80), (30, top - 81), 0, 0, 180, 1, -1)
+    change[80:top][faded[80:top] > 0] = 50.0
     cap = np.zeros(change.shape, np.uint8)
     cv2.circle(cap, (39 + shift_px, 80), 30, 1, -1)
-    change[103:111][cap[103:111] > 0] = 40.0
+    change[end:111][cap[end:111] > 0] = 40.0
     draw_mirror(change, 111, 141)
     rows, cols = change.shape
     empty = np.full((rows + 4, cols, 3), 40.0, np.float32)   # prediction rows −2 .. rows + 1
-    empty[94 + 2: 103 + 2] = 120.0
+    empty[top + 2: end + 2] = 120.0
     region = empty[2: rows + 2].copy()
-    region[88:109, 33:47] = 120.0
+    region[top - 6: end + 6, 33:47] = 120.0
     return _Changes(0, rows, region, empty, change)
 
 
@@ -149,6 +151,35 @@ def test_a_cap_hidden_in_a_band_is_found_under_the_band_it_covers() -> None:
     assert found is not None and found[1].v < 100 and under == found
     found, under = tips(cap_hidden_in_a_band(shift_px=20), too_wide_high)
     assert found is not None and found[1].v < 100 and under == found
+
+
+def test_a_finger_a_little_too_wide_over_a_hidden_band_is_moved_only_a_little() -> None:
+    """Where the finger looks 1.3 touching fingers wide at the waist (laptop users 2 and 3 on
+    chat-1 at (122.5, 150) mm, 8–14 mm high), its tip is only a little high: the cap's end
+    8.7 rows (0.15 of its width) under the waist, below a narrow band (rows 101–106), is the
+    tip. Under a wider band (rows 94–102) the cap's end lies 15 rows under the waist: the
+    tip stays there (the band lay across a right tip's contact, desktop chat-3 and chat-4),
+    though it is taken for a finger looking 1.5 touching fingers wide."""
+    params = SilhouetteParams()
+
+    def tip_of(band: tuple[int, int], ratio: float) -> tuple[_Tip, _Tip]:
+        def width_ratio(u: float, v: float, width: float) -> float:
+            return ratio if v < band[1] else 1.1
+
+        seen = cap_hidden_in_a_band(band=band)
+        on, clean = _silhouette(seen, params)
+        counts = on.sum(axis=1).astype(np.float64)
+        found = _first_waist(on, counts, clean, 60.0, 0, 0, params, width_ratio)
+        assert found is not None and found[1].v < band[0] + 2, found
+        return found[1], _under_hidden_band(seen, on, clean, found, 60.0, 0, 0, params,
+                                            width_ratio)[1]
+
+    found, under = tip_of((101, 107), 1.3)
+    assert abs(under.v - 110.5) <= 1.5 and under.v - found.v <= 0.15 * 60.0, (found, under)
+    found, under = tip_of((94, 103), 1.3)
+    assert under == found
+    found, under = tip_of((94, 103), 1.5)
+    assert abs(under.v - 110.5) <= 1.5 and under.v - found.v > 0.15 * 60.0, (found, under)
 
 
 def test_a_waist_in_the_last_rows_of_a_hidden_band_is_looked_for_under_it() -> None:

@@ -48,7 +48,14 @@ def _under_hidden_band(seen: _Changes, on: np.ndarray, clean: np.ndarray,
     chat-1's point at (100, 530), where the band lies across the contact point, its lower
     edge hidden by the mirror), without the nearness test too 42; without the column test 2
     (that point again: the fill was a bar 30 px beside the tip); with all three, these three
-    frames alone change on seeds 0–7."""
+    frames alone change on seeds 0–7. A finger looking 1.25–1.4 touching fingers wide there
+    is only a little too wide, so its tip is only a little high: it is moved at most
+    `band_near_ratio` of the finger's width (users 2 and 3 at the same point, 8–14 mm high on
+    12 frames of seeds 6–31, and desktop user 0 on chat-1 at (205, 195) mm, 12–14 mm high on
+    seeds 8 and 30: moved 0.05–0.13 of it). Further down, the fill was a band across the
+    contact (desktop chat-3 and chat-4: right tips moved 0.16–0.34 of the width, 4 of them
+    over 20 mm off and one 16 mm). Wider fingers are moved as far as before (laptop user 3 at
+    (102.5, 130) mm, 0.17 of the width on seeds 7, 9 and 26)."""
     waist, tip = found
     if width_ratio is None or waist + 1 + params.band_rows > on.shape[0]:
         return found
@@ -86,6 +93,8 @@ def _under_hidden_band(seen: _Changes, on: np.ndarray, clean: np.ndarray,
         return found
     # Its width is the finger's above the cap, which these rows do not show.
     deeper = replace(deeper, v=deeper.v + top, width=tip.width)
+    if ratio <= params.band_wide_ratio and deeper.v - tip.v > params.band_near_ratio * full:
+        return found                    # a finger a little too wide has its tip a little high
     deeper_ratio = _ratio(deeper, start_row, width_ratio)
     if deeper_ratio > params.max_width_ratio or _off(deeper_ratio) >= _off(ratio):
         return found

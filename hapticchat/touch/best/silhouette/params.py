@@ -122,12 +122,14 @@ class SilhouetteParams:
     middle_rows: int = 14           # covers this many rows of a column in the crossing's
     middle_share: float = 0.3       # middle (this share of its width)
     bridge_px: int = 9              # the finger's width runs across gaps narrower than this
-    band_tip_ratio: float = 1.4     # a tip where the finger looks this many touching fingers
+    band_tip_ratio: float = 1.25    # a tip where the finger looks this many touching fingers
     band_rows: int = 4              # wide, with this many rows under it mostly (this share)
     band_share: float = 0.6         # a hidden band's fill, lies under the band: its narrowest
     band_reach_rows: int = 12       # row this near under the fill, if that is nearer a
     band_shift_ratio: float = 0.2   # touching one's width and this near the tip's column
     #                                 (a share of the finger's width; 0 ratio: not looked for)
+    band_wide_ratio: float = 1.4    # and, where it looks at most this many touching fingers
+    band_near_ratio: float = 0.15   # wide, at most this share of its width under the tip
     end_rows: int = 30              # the silhouette ends at this many empty rows (0: never)
     covered_level: float = 6.0      # pixels darker than the content alone by this much (0–255)
     covered_min_rows: int = 4       # (0: no test), run on at least this many rows under the
