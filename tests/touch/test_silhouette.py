@@ -515,14 +515,22 @@ def test_a_finger_too_wide_at_its_waist_is_followed_faintly_further_down() -> No
 def test_a_too_wide_finger_followed_faintly_may_widen_a_little() -> None:
     """As above, with a strip of the finger's very colour 2 px wide at the crossing's edge
     beside the first waist (rows 62–66): there the faint silhouette is a few px narrower than
-    below it. That little widening does not stop it; with no widening allowed, the tip stays
-    at the diamond."""
+    below it. That little widening does not stop it. With no widening allowed, the tip stays
+    at the diamond where the finger looks 1.3 touching fingers wide at the cap's end; where it
+    looks a touching one's width there, the faint cap's end is taken, widening or not."""
     screen = near_colour_diamond_screen()
     screen[62:67, LEFT: LEFT + 2] = SKIN
     found = far_tip(screen, SilhouetteParams())
     assert found is not None and abs(found.tip_v_px - (FAR_TIP_ROW + 0.5)) <= 1.5, found
-    strict = far_tip(screen, SilhouetteParams(faint_widen_ratio=0.0))
-    assert strict is not None and strict.tip_v_px < FAR_TIP_ROW - 30, strict
+
+    def too_wide_at_the_end(u: float, v: float, width: float) -> float:
+        return 1.5 if v < FAR_TIP_ROW - 25 else 1.3
+
+    strict = SilhouetteParams(faint_widen_ratio=0.0)
+    kept = far_tip(screen, strict, too_wide_at_the_end)
+    assert kept is not None and kept.tip_v_px < FAR_TIP_ROW - 30, kept
+    closed = far_tip(screen, strict)
+    assert closed is not None and abs(closed.tip_v_px - (FAR_TIP_ROW + 0.5)) <= 1.5, closed
 
 
 def test_the_first_rows_taken_where_a_touch_would_end_do_not_change_the_tip() -> None:

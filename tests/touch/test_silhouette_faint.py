@@ -422,3 +422,51 @@ def test_a_first_tip_whose_line_ends_inside_a_faint_cap_narrowing_to_its_mirror_
     widened = change.copy()
     widened[101:103, 10:70] = np.maximum(widened[101:103, 10:70], 10.0)
     assert faint_waist_of(widened, first, params, touching_at_110) == first
+
+
+def bulging_cap_change(closes: bool) -> np.ndarray:
+    """Changes drawn directly: a finger 60 px wide changing the view strongly down to row 60,
+    then only in a wedge narrowing to row 75 (its sides over content of its colour); faint
+    pixels carry it on from 30 px at row 66, widening to its full width at row 95, then round
+    to its end at row 120 (`closes`), or on at that width (a mirror)."""
+    change = np.zeros((220, 80), np.float32)
+    change[:60, 10:70] = 50.0
+    for row in range(60, 76):
+        width = 60 - 4 * (row - 60)
+        change[row, 40 - width // 2: 40 - width // 2 + width] = 50.0
+    for row in range(66, 121):
+        if row < 95:
+            width = 30 + (row - 66) * 30 // 29
+        else:
+            width = int(2 * np.sqrt(max(25.0 ** 2 - (row - 95) ** 2, 0.0))) if closes else 60
+        left = 40 - width // 2
+        change[row, left: left + width] = np.maximum(change[row, left: left + width], 10.0)
+    if not closes:
+        change[121:, 10:70] = 10.0
+    return change
+
+
+def test_a_faint_cap_widening_under_a_too_wide_fitted_tip_to_a_touching_end_is_the_tip() -> None:
+    """On `bulging_cap_change`, the strong wedge gives a first tip with a line at row 72 where
+    the finger looks 1.25 touching fingers wide (a touching one 48 px). The faint silhouette
+    widens under it, which is taken for the mirror beginning, but it closes to a round end
+    with a line at row 120, where the finger looks a touching one's width: that end is the
+    tip (desktop user 0 on chat-3 at (145, 105) mm, seed 39's frame 260: 20.9 mm high). It
+    stays where the faint silhouette does not close, and where the finger looks about a
+    touching one's width at the first tip (55 px)."""
+    params = SilhouetteParams()
+
+    def touching_48px(u: float, v: float, width: float) -> float:
+        return width / 48.0
+
+    def tip_of(closes: bool, width_ratio: WidthRatio) -> tuple[tuple[int, _Tip],
+                                                               tuple[int, _Tip]]:
+        on, seen, first = drawn_first_waist(bulging_cap_change(closes), params, width_ratio)
+        assert first is not None and first[1].fitted and first[1].v < 76.0, first
+        return first, _faint_waist(seen, on, first, 60.0, 0, 0, params, width_ratio)
+
+    _, (waist, tip) = tip_of(True, touching_48px)
+    assert tip.fitted and abs(tip.v - 120.5) <= 1.5 and waist > 115, (waist, tip)
+    for closes, width_ratio in ((False, touching_48px), (True, touching_55px)):
+        first, found = tip_of(closes, width_ratio)
+        assert found == first

@@ -60,7 +60,11 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
       chat-4, frame 280 of seeds 0 and 5, 12.4 mm high; 0.35–0.5 change the same frames of
       seeds 0–3). Where it is narrower there, the tip is a true waist with a faint lobe below
       it (0.08 of the width for every finger put two seed-0 tips 12.3 and 12.5 mm low and
-      lost a third).
+      lost a third). Nor does it count where the finger is wider than `faint_far_ratio`
+      touching fingers at the first waist and the faint waist has a line, looking within
+      `dim_off` of a touching finger's width: the faint silhouette widened and closed again,
+      a cap (a mirror widens on; over seeds 0–39 this moved one tip 20.1 mm nearer and two
+      2.4–2.6 mm further).
     Nor is a first waist where the finger already looks narrower than `faint_narrow_ratio`
     touching fingers carried down to a faint waist where it looks narrower still (a touching
     tip lower down would look wider): over seeds 0–36 and the tilts, 48 reports nearer (179 mm
@@ -179,12 +183,21 @@ def _faint_waist(seen: _Changes, on: np.ndarray, found: tuple[int, _Tip], full: 
         # down a faint lobe, 10.9–11.9 → 3.2 mm; laptop user 7 on black at 180 mm down: three
         # failures → 1.9–2.7 mm).
         return found
+    if smooth[waist] < params.faint_cap_ratio * full:
+        return found
+    if wide and deeper[1].fitted and width_ratio is not None and \
+            _off(_ratio(deeper[1], start_row, width_ratio)) <= params.dim_off:
+        # A finger too wide at its first tip whose faint silhouette widens under it, then
+        # closes to a round end with a line where the finger looks a touching one's width:
+        # the cap's sides lay over content of its colour; a mirror would widen on under the
+        # contact (desktop user 0 on chat-3 at (145, 105) mm, seed 39's frame 260: the strong
+        # silhouette a wedge, the tip 43 rows and 20.9 mm high).
+        return deeper
     gap = smooth[waist] >= params.faint_gap_ratio * full
     widen = params.faint_widen_ratio * full if wide or gap else 0.0
-    if smooth[waist] < params.faint_cap_ratio * full or \
-            (deeper[0] > waist and  # a faint waist at the first one's row (`_inside_faint_cap`)
-             smooth[waist + 1: deeper[0] + 1].max() > smooth[waist] + widen):
-        return found
+    if deeper[0] > waist and \
+            smooth[waist + 1: deeper[0] + 1].max() > smooth[waist] + widen:
+        return found                # (a faint waist at the first one's row: `_inside_faint_cap`)
     # Under a first tip with a line the widths are compared from the cap's end, above the
     # waist: a faint silhouette widening there is the mirror beginning, and its waist lower
     # down a narrowing of the mirror over the content (desktop chat-4, seed 16's frame 332:
