@@ -461,9 +461,10 @@ def test_a_faint_cap_widening_under_a_too_wide_fitted_tip_to_a_touching_end_is_t
 
     def tip_of(closes: bool, width_ratio: WidthRatio) -> tuple[tuple[int, _Tip],
                                                                tuple[int, _Tip]]:
-        on, seen, first = drawn_first_waist(bulging_cap_change(closes), params, width_ratio)
+        change = bulging_cap_change(closes)
+        _, _, first = drawn_first_waist(change, params, width_ratio)
         assert first is not None and first[1].fitted and first[1].v < 76.0, first
-        return first, _faint_waist(seen, on, first, 60.0, 0, 0, params, width_ratio)
+        return first, faint_waist_of(change, first, params, width_ratio)
 
     _, (waist, tip) = tip_of(True, touching_48px)
     assert tip.fitted and abs(tip.v - 120.5) <= 1.5 and waist > 115, (waist, tip)

@@ -116,6 +116,19 @@ def cap_hidden_in_a_band(shift_px: int = 0, band: tuple[int, int] = (94, 103)) -
     return _Changes(0, rows, region, empty, change)
 
 
+def tips(seen: _Changes, width_ratio: WidthRatio) -> tuple[tuple[int, _Tip] | None,
+                                                            tuple[int, _Tip] | None]:
+    """The silhouette's first waist on `seen` (a finger 60 px wide), and what
+    `_under_hidden_band` makes of it (both None where there is no waist)."""
+    params = SilhouetteParams()
+    on, clean = _silhouette(seen, params)
+    counts = on.sum(axis=1).astype(np.float64)
+    found = _first_waist(on, counts, clean, 60.0, 0, 0, params, width_ratio)
+    if found is None:
+        return None, None
+    return found, _under_hidden_band(seen, on, clean, found, 60.0, 0, 0, params, width_ratio)
+
+
 def test_a_cap_hidden_in_a_band_is_found_under_the_band_it_covers() -> None:
     """On `cap_hidden_in_a_band`, the silhouette's waist is where the change fades, at the
     band's top, where the finger looks 1.5 touching fingers wide. The band's fill runs on
@@ -123,20 +136,8 @@ def test_a_cap_hidden_in_a_band_is_found_under_the_band_it_covers() -> None:
     the tip. It stays at the waist where the finger looks about as wide as a touching one
     there, where the frame shows the band's edges (no fill), and where the cap's last rows lie
     a third of the finger's width aside."""
-    params = SilhouetteParams()
-
     def too_wide_high(u: float, v: float, width: float) -> float:
         return 1.5 if v < 100 else 1.2
-
-    def tips(seen: _Changes, width_ratio: WidthRatio) -> tuple[tuple[int, _Tip] | None,
-                                                                tuple[int, _Tip] | None]:
-        on, clean = _silhouette(seen, params)
-        counts = on.sum(axis=1).astype(np.float64)
-        found = _first_waist(on, counts, clean, 60.0, 0, 0, params, width_ratio)
-        if found is None:
-            return None, None
-        return found, _under_hidden_band(seen, on, clean, found, 60.0, 0, 0, params,
-                                         width_ratio)
 
     found, under = tips(cap_hidden_in_a_band(), too_wide_high)
     assert found is not None and found[1].v < 100, found
@@ -160,19 +161,13 @@ def test_a_finger_a_little_too_wide_over_a_hidden_band_is_moved_only_a_little() 
     tip. Under a wider band (rows 94–102) the cap's end lies 15 rows under the waist: the
     tip stays there (the band lay across a right tip's contact, desktop chat-3 and chat-4),
     though it is taken for a finger looking 1.5 touching fingers wide."""
-    params = SilhouetteParams()
-
     def tip_of(band: tuple[int, int], ratio: float) -> tuple[_Tip, _Tip]:
         def width_ratio(u: float, v: float, width: float) -> float:
             return ratio if v < band[1] else 1.1
 
-        seen = cap_hidden_in_a_band(band=band)
-        on, clean = _silhouette(seen, params)
-        counts = on.sum(axis=1).astype(np.float64)
-        found = _first_waist(on, counts, clean, 60.0, 0, 0, params, width_ratio)
-        assert found is not None and found[1].v < band[0] + 2, found
-        return found[1], _under_hidden_band(seen, on, clean, found, 60.0, 0, 0, params,
-                                            width_ratio)[1]
+        found, under = tips(cap_hidden_in_a_band(band=band), width_ratio)
+        assert found is not None and under is not None and found[1].v < band[0] + 2, found
+        return found[1], under[1]
 
     found, under = tip_of((101, 107), 1.3)
     assert abs(under.v - 110.5) <= 1.5 and under.v - found.v <= 0.15 * 60.0, (found, under)
